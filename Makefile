@@ -1,0 +1,35 @@
+# Two-command set-up: `make demo` and `make test` each create .venv if missing.
+PYTHON ?= python3
+VENV := .venv
+PY := $(VENV)/bin/python
+STAMP_DEMO := $(VENV)/.demo-installed
+STAMP_TEST := $(VENV)/.test-installed
+
+.PHONY: demo test sweep bench lint clean
+
+$(PY):
+	$(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+
+$(STAMP_DEMO): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet -e ".[plot]"
+	touch $@
+
+$(STAMP_TEST): pyproject.toml | $(PY)
+	$(PY) -m pip install --quiet -e ".[test,plot]"
+	touch $@ $(STAMP_DEMO)
+
+demo: $(STAMP_DEMO)
+	$(VENV)/bin/rigidspin demo
+
+test: $(STAMP_TEST)
+	$(PY) -m pytest -q -m "not slow"
+
+sweep: $(STAMP_TEST)
+	$(PY) -m pytest -q -m slow
+
+bench: $(STAMP_TEST)
+	$(PY) benchmarks/run_all.py
+
+clean:
+	rm -rf $(VENV) build dist .pytest_cache
