@@ -1,0 +1,27 @@
+"""rigidspin: closed-form rotational motion of a rigid body under constant torques.
+
+Public API::
+
+    from rigidspin import load_case, solve
+    case = load_case("my-case.toml")      # or rigidspin.example("galileo-spinup")
+    traj = solve(case)                     # method="auto" picks the published solution
+    traj.omega, traj.R_NB, traj.quaternion, traj.velocity, traj.rotation
+"""
+
+from .case import Case, CaseError, load_case
+from .examples import example, example_names
+from .solve import MethodError, applicable_methods, solve
+from .trajectory import Trajectory
+
+__all__ = [
+    "Case",
+    "CaseError",
+    "MethodError",
+    "Trajectory",
+    "applicable_methods",
+    "example",
+    "example_names",
+    "load_case",
+    "solve",
+]
+__version__ = "0.1.0"

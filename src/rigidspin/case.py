@@ -1,0 +1,409 @@
+"""The case model: one maneuver, validated once, immutable.
+
+A :class:`Case` is built from a TOML case file (:func:`load_case`), from the
+same structure as a dict (:meth:`Case.from_dict`), or directly from Python
+keywords. Every construction path validates every field before anything is
+computed, and refuses bad input with a :class:`CaseError` whose message names
+the field (by its TOML path, e.g. ``body.inertia``) and the rule it breaks.
+The schema is the contract of ``CASES.md``.
+
+Conventions: SI units; ``R0`` is ``R_NB(0)`` (body to inertial);
+``omega0`` is the body rate in body components; the initial state is at
+``t = 0`` and output times are ``>= 0``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .rotations import dcm_from_euler312, dcm_from_quaternion
+
+__all__ = ["Case", "CaseError", "load_case", "METHODS", "DEFAULT_RTOL"]
+
+#: Methods a case file may ask for (``[solve] method``).
+METHODS = ("auto", "exact", "first-order", "first-order-simplified", "zero-order", "numerical")
+#: Default accuracy asked of a result (``[solve] rtol``).
+DEFAULT_RTOL = 1e-10
+#: Largest allowed departure of a case-file ``dcm`` from orthonormality.
+DCM_TOL = 1e-9
+#: Most output times a case may ask for.
+MAX_TIMES = 10_000_000
+
+_SCHEMA: dict[str, Any] = {
+    "name": str,
+    "description": str,
+    "body": {"inertia": 3, "mass": float},
+    "torque": {"body": 3, "rotating": {"magnitude": float, "rate": float, "phase": float}},
+    "force": {"body": 3},
+    "initial": {"omega": 3, "dcm": (3, 3), "quaternion": 4, "euler312": 3, "velocity": 3},
+    "time": {"start": float, "stop": float, "num": int, "step": float, "times": "vector"},
+    "solve": {"method": str, "rtol": float, "fresnel": str, "axial_velocity": str},
+}
+
+
+class CaseError(ValueError):
+    """Bad case input. The message names the field and the rule it breaks."""
+
+
+def _fail(path: str, rule: str, got: Any = None) -> CaseError:
+    msg = f"{path}: {rule}"
+    if got is not None:
+        msg += f" (got {got!r})"
+    return CaseError(msg)
+
+
+def _number(path: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise _fail(path, "must be a number", value)
+    x = float(value)
+    if not math.isfinite(x):
+        raise _fail(path, "must be finite", value)
+    return x
+
+
+def _array(path: str, value: Any, shape: tuple[int, ...]) -> NDArray[np.float64]:
+    """A finite float array of exactly ``shape``; ``shape == (-1,)`` means any length >= 1."""
+    if isinstance(value, (str, bytes, Mapping)):
+        raise _fail(path, "must be an array of numbers", value)
+    try:
+        arr = np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        raise _fail(path, "must be an array of numbers", value) from None
+    if shape == (-1,):
+        if arr.ndim != 1 or arr.size == 0:
+            raise _fail(path, "must be a non-empty list of numbers", value)
+    elif arr.shape != shape:
+        want = " x ".join(map(str, shape))
+        raise _fail(path, f"must have shape {want}, got shape {arr.shape}")
+    if np.asarray(value, dtype=object).dtype == object:
+        flat = np.asarray(value, dtype=object).ravel()
+        if any(isinstance(v, bool) for v in flat):
+            raise _fail(path, "must contain numbers, not booleans", value)
+    if not np.all(np.isfinite(arr)):
+        raise _fail(path, "must contain only finite numbers", value)
+    arr.setflags(write=False)
+    return arr
+
+
+def _check_keys(path: str, table: Any, schema: Mapping[str, Any]) -> None:
+    if not isinstance(table, Mapping):
+        raise _fail(path or "case", "must be a table", table)
+    for key in table:
+        if key not in schema:
+            where = f"{path}.{key}" if path else key
+            allowed = ", ".join(schema)
+            raise _fail(where, f"unknown key; allowed here: {allowed}")
+        sub = schema[key]
+        if isinstance(sub, dict):
+            _check_keys(f"{path}.{key}" if path else key, table[key], sub)
+
+
+def _times(spec: Mapping[str, Any]) -> NDArray[np.float64]:
+    if "times" in spec:
+        extra = [k for k in ("start", "stop", "num", "step") if k in spec]
+        if extra:
+            raise _fail("time.times", f"give either `times` or start/stop with num or step, not both (also got {extra})")
+        return _array("time.times", spec["times"], (-1,))
+    if "stop" not in spec:
+        raise _fail("time", "needs `times`, or `stop` with `num` or `step`")
+    start = _number("time.start", spec.get("start", 0.0))
+    stop = _number("time.stop", spec["stop"])
+    if stop < start:
+        raise _fail("time.stop", f"must be >= time.start = {start}", stop)
+    if ("num" in spec) == ("step" in spec):
+        raise _fail("time", "give exactly one of `num` and `step` with start/stop")
+    if "num" in spec:
+        num = spec["num"]
+        if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+            raise _fail("time.num", "must be an integer >= 1", num)
+        if num > MAX_TIMES:
+            raise _fail("time.num", f"must be <= {MAX_TIMES}", num)
+        if num == 1:
+            return np.array([start])
+        return np.linspace(start, stop, num)
+    step = _number("time.step", spec["step"])
+    if step <= 0:
+        raise _fail("time.step", "must be > 0", step)
+    n = math.floor((stop - start) / step * (1 + 1e-12)) + 1
+    if n > MAX_TIMES:
+        raise _fail("time.step", f"gives more than {MAX_TIMES} output times", step)
+    return start + step * np.arange(n)
+
+
+@dataclass(frozen=True, eq=False)
+class Case:
+    """One rigid-body maneuver: body, loads, initial state, output times, method.
+
+    Parameters
+    ----------
+    inertia : array_like, shape (3,)
+        Principal moments of inertia ``I1, I2, I3``, kg m^2 (axis 3 is the
+        spin / symmetry axis). Positive, and ``I_i + I_j >= I_k``.
+    omega0 : array_like, shape (3,)
+        Initial angular velocity of B relative to N, body components, rad/s.
+    t : array_like, shape (N,)
+        Output times, s, ``>= 0`` and non-decreasing; the initial state is at 0.
+    torque_body : array_like, shape (3,), optional
+        Constant body-fixed torque, N m.
+    torque_rotating : (magnitude, rate, phase), optional
+        Transverse torque turning about body axis 3,
+        ``M_B(t) = magnitude [cos(rate t + phase), sin(rate t + phase), 0]``
+        (N m, rad/s, rad). At most one of the two torque forms.
+    force_body : array_like, shape (3,), optional
+        Constant body-fixed force, N; needs ``mass``.
+    mass : float, optional
+        Mass, kg, > 0.
+    R0 : array_like, shape (3, 3), optional
+        Initial attitude ``R_NB(0)`` (maps body to inertial); identity default.
+    euler312_0 : array_like, shape (3,), optional
+        Initial 3-1-2 angles ``[phi_x, phi_y, phi_z]`` (Beck & Longuski Eq. 47)
+        when the attitude was given that way; ``R0`` is then computed from them.
+    v0 : array_like, shape (3,), optional
+        Initial inertial velocity, m/s.
+    method : str
+        One of :data:`METHODS`.
+    rtol : float
+        Accuracy asked of the result (relative). The numerical method
+        integrates with DOP853 at ``rtol / 100``; ``auto`` accepts an
+        approximation only if its error bound or estimate meets it.
+    fresnel : {"exact", "boersma"}
+        Fresnel integrals for Beck & Longuski's velocity: exact (default) or
+        Boersma's approximation (their Eqs. 60-61), for fidelity to the paper.
+    axial_velocity : {"full", "eq85"}
+        Beck & Longuski's axial velocity: full small-angle form (Eq. 84) or
+        the approximation of Eq. 85.
+    """
+
+    inertia: NDArray[np.float64]
+    omega0: NDArray[np.float64]
+    t: NDArray[np.float64]
+    torque_body: NDArray[np.float64] | None = None
+    torque_rotating: tuple[float, float, float] | None = None
+    force_body: NDArray[np.float64] | None = None
+    mass: float | None = None
+    R0: NDArray[np.float64] | None = None
+    euler312_0: NDArray[np.float64] | None = None
+    v0: NDArray[np.float64] | None = None
+    method: str = "auto"
+    rtol: float = DEFAULT_RTOL
+    fresnel: str = "exact"
+    axial_velocity: str = "full"
+    name: str = "case"
+    description: str = ""
+    source: str | None = field(default=None, compare=False)
+
+    def __post_init__(self) -> None:
+        set_ = object.__setattr__
+        inertia = _array("body.inertia", self.inertia, (3,))
+        if np.any(inertia <= 0):
+            raise _fail("body.inertia", "all principal moments must be > 0", inertia.tolist())
+        for k in range(3):
+            i, j = [m for m in range(3) if m != k]
+            # Triangle inequality of principal moments, with round-off slack.
+            if inertia[i] + inertia[j] < inertia[k] * (1 - 1e-12):
+                raise _fail(
+                    "body.inertia",
+                    f"must satisfy the triangle inequality I{i + 1} + I{j + 1} >= I{k + 1}",
+                    inertia.tolist(),
+                )
+        set_(self, "inertia", inertia)
+        set_(self, "omega0", _array("initial.omega", self.omega0, (3,)))
+        t = _array("time.times", self.t, (-1,))
+        if np.any(t < 0):
+            raise _fail("time", "output times must be >= 0 (the initial state is at t = 0)", float(t.min()))
+        if np.any(np.diff(t) < 0):
+            raise _fail("time.times", "must be non-decreasing")
+        if t.size > MAX_TIMES:
+            raise _fail("time", f"at most {MAX_TIMES} output times", t.size)
+        set_(self, "t", t)
+        if self.torque_body is not None and self.torque_rotating is not None:
+            raise _fail("torque", "give at most one of `body` and `rotating`")
+        if self.torque_body is not None:
+            set_(self, "torque_body", _array("torque.body", self.torque_body, (3,)))
+        if self.torque_rotating is not None:
+            tr = self.torque_rotating
+            if isinstance(tr, Mapping):
+                missing = [k for k in ("magnitude", "rate") if k not in tr]
+                if missing:
+                    raise _fail("torque.rotating", f"needs {' and '.join(missing)}")
+                tr = (tr["magnitude"], tr["rate"], tr.get("phase", 0.0))
+            if len(tr) != 3:
+                raise _fail("torque.rotating", "must be (magnitude, rate, phase)", tr)
+            names = ("magnitude", "rate", "phase")
+            vals = tuple(_number(f"torque.rotating.{n}", v) for n, v in zip(names, tr))
+            set_(self, "torque_rotating", vals)
+        if self.force_body is not None:
+            set_(self, "force_body", _array("force.body", self.force_body, (3,)))
+            if self.mass is None:
+                raise _fail("body.mass", "is required when a [force] is given")
+        if self.mass is not None:
+            m = _number("body.mass", self.mass)
+            if m <= 0:
+                raise _fail("body.mass", "must be > 0", m)
+            set_(self, "mass", m)
+        if self.euler312_0 is not None:
+            e = _array("initial.euler312", self.euler312_0, (3,))
+            set_(self, "euler312_0", e)
+            R_from_e = dcm_from_euler312(e)
+            if self.R0 is not None and not np.allclose(_array("initial.dcm", self.R0, (3, 3)), R_from_e, atol=1e-12):
+                raise _fail("initial", "give at most one of dcm, quaternion and euler312")
+            R_from_e.setflags(write=False)
+            set_(self, "R0", R_from_e)
+        if self.R0 is None:
+            R = np.eye(3)
+            R.setflags(write=False)
+            set_(self, "R0", R)
+        else:
+            R = _array("initial.dcm", self.R0, (3, 3))
+            err = float(np.max(np.abs(R.T @ R - np.eye(3))))
+            if err > DCM_TOL:
+                raise _fail("initial.dcm", f"must be orthonormal to {DCM_TOL:g} (|R^T R - I| = {err:.3g})")
+            if np.linalg.det(R) < 0:
+                raise _fail("initial.dcm", "must be a proper rotation (determinant +1, not -1)")
+            set_(self, "R0", R)
+        v0 = np.zeros(3) if self.v0 is None else self.v0
+        set_(self, "v0", _array("initial.velocity", v0, (3,)))
+        if not isinstance(self.method, str) or self.method not in METHODS:
+            raise _fail("solve.method", f"must be one of {', '.join(METHODS)}", self.method)
+        rtol = _number("solve.rtol", self.rtol)
+        if not 1e-15 <= rtol < 1:
+            raise _fail("solve.rtol", "must be in [1e-15, 1)", rtol)
+        set_(self, "rtol", rtol)
+        if self.fresnel not in ("exact", "boersma"):
+            raise _fail("solve.fresnel", "must be 'exact' or 'boersma'", self.fresnel)
+        if self.axial_velocity not in ("full", "eq85"):
+            raise _fail("solve.axial_velocity", "must be 'full' or 'eq85'", self.axial_velocity)
+        if not isinstance(self.name, str):
+            raise _fail("name", "must be a string", self.name)
+        if not isinstance(self.description, str):
+            raise _fail("description", "must be a string", self.description)
+
+    # ------------------------------------------------------------------ views
+    @property
+    def torque_kind(self) -> str:
+        """``"none"``, ``"body"`` or ``"rotating"``."""
+        if self.torque_body is not None:
+            return "body"
+        if self.torque_rotating is not None:
+            return "rotating"
+        return "none"
+
+    @property
+    def torque_at_zero(self) -> NDArray[np.float64]:
+        """Body torque at ``t = 0``, N m (zeros when torque-free)."""
+        if self.torque_body is not None:
+            return np.array(self.torque_body)
+        if self.torque_rotating is not None:
+            m, _, ph = self.torque_rotating
+            return np.array([m * math.cos(ph), m * math.sin(ph), 0.0])
+        return np.zeros(3)
+
+    def replace(self, **changes: Any) -> Case:
+        """A new validated case with some fields changed."""
+        return dataclasses.replace(self, **changes)
+
+    # ------------------------------------------------------------------ I/O
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any], *, source: str | None = None) -> Case:
+        """Build a case from the TOML structure of ``CASES.md`` (nested dicts)."""
+        _check_keys("", data, _SCHEMA)
+        body = data.get("body", {})
+        if "inertia" not in body:
+            raise _fail("body.inertia", "is required")
+        torque = data.get("torque", {})
+        force = data.get("force", {})
+        initial = data.get("initial", {})
+        if "omega" not in initial:
+            raise _fail("initial.omega", "is required")
+        given = [k for k in ("dcm", "quaternion", "euler312") if k in initial]
+        if len(given) > 1:
+            raise _fail("initial", f"give at most one of dcm, quaternion and euler312 (got {', '.join(given)})")
+        R0 = euler = None
+        if "dcm" in initial:
+            R0 = initial["dcm"]
+        elif "quaternion" in initial:
+            q = _array("initial.quaternion", initial["quaternion"], (4,))
+            nq = float(np.linalg.norm(q))
+            if nq < 1e-12:
+                raise _fail("initial.quaternion", "must not be zero")
+            R0 = dcm_from_quaternion(q / nq)
+        elif "euler312" in initial:
+            euler = initial["euler312"]
+        if "time" not in data:
+            raise _fail("time", "is required: give `times`, or `stop` with `num` or `step`")
+        solve = data.get("solve", {})
+        return cls(
+            inertia=body["inertia"],
+            mass=body.get("mass"),
+            torque_body=torque.get("body"),
+            torque_rotating=torque.get("rotating"),
+            force_body=force.get("body"),
+            omega0=initial["omega"],
+            R0=R0,
+            euler312_0=euler,
+            v0=initial.get("velocity"),
+            t=_times(data["time"]),
+            method=solve.get("method", "auto"),
+            rtol=solve.get("rtol", DEFAULT_RTOL),
+            fresnel=solve.get("fresnel", "exact"),
+            axial_velocity=solve.get("axial_velocity", "full"),
+            name=data.get("name", "case" if source is None else Path(source).stem),
+            description=data.get("description", ""),
+            source=source,
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """The TOML structure of this case (explicit ``times``); inverse of :meth:`from_dict`."""
+        d: dict[str, Any] = {"name": self.name}
+        if self.description:
+            d["description"] = self.description
+        d["body"] = {"inertia": self.inertia.tolist()}
+        if self.mass is not None:
+            d["body"]["mass"] = self.mass
+        if self.torque_body is not None:
+            d["torque"] = {"body": self.torque_body.tolist()}
+        elif self.torque_rotating is not None:
+            m, rate, ph = self.torque_rotating
+            d["torque"] = {"rotating": {"magnitude": m, "rate": rate, "phase": ph}}
+        if self.force_body is not None:
+            d["force"] = {"body": self.force_body.tolist()}
+        d["initial"] = {"omega": self.omega0.tolist()}
+        if self.euler312_0 is not None:
+            d["initial"]["euler312"] = self.euler312_0.tolist()
+        else:
+            d["initial"]["dcm"] = np.asarray(self.R0).tolist()
+        d["initial"]["velocity"] = self.v0.tolist()
+        d["time"] = {"times": self.t.tolist()}
+        d["solve"] = {"method": self.method, "rtol": self.rtol, "fresnel": self.fresnel,
+                      "axial_velocity": self.axial_velocity}
+        return d
+
+
+def load_case(path: str | Path) -> Case:
+    """Read and validate a TOML case file (schema of ``CASES.md``).
+
+    Raises
+    ------
+    CaseError
+        On a missing or unreadable file, a TOML syntax error, or any rule of
+        the schema; the message names the field and the rule.
+    """
+    p = Path(path)
+    try:
+        text = p.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise CaseError(f"{p}: cannot read case file ({exc.strerror or exc})") from None
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"{p}: not valid TOML ({exc})") from None
+    return Case.from_dict(data, source=str(p))

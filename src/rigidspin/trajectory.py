@@ -1,0 +1,207 @@
+"""The result of every method: one :class:`Trajectory` type, arrays time-first.
+
+``R_NB`` maps body components to inertial components; ``quaternion`` is the
+same rotation, scalar-last ``[x, y, z, w]`` with ``w >= 0``. The JSON layout
+is the contract of ``CASES.md``.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.spatial.transform import Rotation
+
+from .rotations import quaternion_from_dcm, rotation_angle_between
+
+__all__ = ["Trajectory", "Difference"]
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """Angular velocity, attitude and (with a force) velocity at the output times.
+
+    Attributes
+    ----------
+    t : ndarray, shape (N,)
+        Times, s.
+    omega : ndarray, shape (N, 3)
+        Body rate of B relative to N, body components, rad/s.
+    R_NB : ndarray, shape (N, 3, 3)
+        Attitude, maps body to inertial components.
+    velocity : ndarray, shape (N, 3) or None
+        Inertial velocity of the centre of mass, m/s (only with a force).
+    method : str
+        The method actually used (``exact``, ``zero-order``, ``numerical``, ...).
+    solution : str
+        Which published result produced it (``romano2008.theorem2``, ...) or
+        ``numerical``.
+    exact_parts : tuple of str
+        Which of ``omega``, ``attitude``, ``velocity`` are closed forms with no
+        modelling approximation.
+    error_bound : dict of str to ndarray
+        Per-time error bounds (or estimates, see ``warnings``/``reason``) of
+        the named quantities, in their units (rad/s, rad, m/s).
+    warnings : tuple of str
+        Validity warnings; empty when none apply.
+    reason : str
+        Why this method was used (set by ``solve``).
+    euler312 : ndarray, shape (N, 3) or None
+        Beck & Longuski 3-1-2 angles when the method computes them, rad.
+    """
+
+    t: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    R_NB: NDArray[np.float64]
+    velocity: NDArray[np.float64] | None = None
+    method: str = "numerical"
+    solution: str = "numerical"
+    exact_parts: tuple[str, ...] = ()
+    error_bound: Mapping[str, NDArray[np.float64]] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
+    reason: str = ""
+    euler312: NDArray[np.float64] | None = None
+    case_name: str = "case"
+    extra: Mapping[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        n = np.shape(self.t)[0]
+        for name, shape in (("omega", (n, 3)), ("R_NB", (n, 3, 3)), ("velocity", (n, 3)), ("euler312", (n, 3))):
+            a = getattr(self, name)
+            if a is None:
+                continue
+            a = np.asarray(a, dtype=float)
+            if a.shape != shape:
+                raise ValueError(f"Trajectory.{name}: expected shape {shape}, got {a.shape}")
+            object.__setattr__(self, name, a)
+        object.__setattr__(self, "t", np.asarray(self.t, dtype=float))
+        object.__setattr__(self, "warnings", tuple(self.warnings))
+        object.__setattr__(self, "exact_parts", tuple(self.exact_parts))
+        object.__setattr__(self, "error_bound", {k: np.asarray(v, dtype=float) for k, v in self.error_bound.items()})
+
+    # ------------------------------------------------------------------ views
+    @property
+    def exact(self) -> bool:
+        """True when every returned quantity is a closed form without modelling approximation."""
+        parts = {"omega", "attitude"} | ({"velocity"} if self.velocity is not None else set())
+        return parts <= set(self.exact_parts)
+
+    @property
+    def quaternion(self) -> NDArray[np.float64]:
+        """Scalar-last unit quaternions ``[x, y, z, w]`` of ``R_NB``, shape (N, 4)."""
+        return quaternion_from_dcm(self.R_NB)
+
+    @property
+    def rotation(self) -> Rotation:
+        """``R_NB`` as a (stacked) ``scipy.spatial.transform.Rotation``."""
+        return Rotation.from_matrix(self.R_NB)
+
+    def __len__(self) -> int:
+        return int(self.t.shape[0])
+
+    def difference(self, other: Trajectory) -> Difference:
+        """Pointwise differences to ``other`` at the same times."""
+        if self.t.shape != other.t.shape or not np.allclose(self.t, other.t, rtol=0, atol=1e-12 * (1 + np.max(np.abs(self.t)))):
+            raise ValueError("trajectories have different output times")
+        dv = None
+        if self.velocity is not None and other.velocity is not None:
+            dv = np.linalg.norm(self.velocity - other.velocity, axis=-1)
+        return Difference(
+            t=self.t,
+            omega=np.linalg.norm(self.omega - other.omega, axis=-1),
+            attitude=rotation_angle_between(self.R_NB, other.R_NB),
+            velocity=dv,
+        )
+
+    # ------------------------------------------------------------------ output
+    def to_dict(self) -> dict[str, Any]:
+        """The JSON structure of ``CASES.md`` (plain Python lists)."""
+        d: dict[str, Any] = {
+            "case": self.case_name,
+            "method": self.method,
+            "solution": self.solution,
+            "exact": self.exact,
+            "exact_parts": list(self.exact_parts),
+            "t": self.t.tolist(),
+            "omega": self.omega.tolist(),
+            "R_NB": self.R_NB.tolist(),
+            "quaternion": self.quaternion.tolist(),
+        }
+        if self.velocity is not None:
+            d["velocity"] = self.velocity.tolist()
+        if self.euler312 is not None:
+            d["euler312"] = self.euler312.tolist()
+        d["error_bound"] = {k: v.tolist() for k, v in self.error_bound.items()}
+        d["warnings"] = list(self.warnings)
+        d["reason"] = self.reason
+        for k, v in self.extra.items():
+            d[k] = v.tolist() if isinstance(v, np.ndarray) else v
+        return d
+
+    def to_json(self, *, indent: int | None = None) -> str:
+        """JSON text of :meth:`to_dict` (full float precision)."""
+        return json.dumps(self.to_dict(), indent=indent)
+
+    def to_csv(self) -> str:
+        """CSV text, one row per time: t, omega, quaternion (x, y, z, w), velocity, euler312."""
+        cols = [self.t[:, None], self.omega, self.quaternion]
+        header = ["t", "omega1", "omega2", "omega3", "qx", "qy", "qz", "qw"]
+        if self.velocity is not None:
+            cols.append(self.velocity)
+            header += ["vx", "vy", "vz"]
+        if self.euler312 is not None:
+            cols.append(self.euler312)
+            header += ["phi_x", "phi_y", "phi_z"]
+        buf = io.StringIO()
+        np.savetxt(buf, np.hstack(cols), delimiter=",", header=",".join(header), comments="", fmt="%.17g")
+        return buf.getvalue()
+
+    def to_table(self, rows: int = 12) -> str:
+        """A short human-readable table (at most ``rows`` evenly spaced times)."""
+        n = len(self)
+        idx = np.unique(np.linspace(0, n - 1, min(rows, n)).round().astype(int))
+        angle = rotation_angle_between(self.R_NB[0], self.R_NB[idx])
+        head = f"{'t [s]':>10} {'omega1':>11} {'omega2':>11} {'omega3':>11} {'turned[rad]':>12}"
+        if self.velocity is not None:
+            head += f" {'vx [m/s]':>11} {'vy [m/s]':>11} {'vz [m/s]':>11}"
+        lines = [head]
+        for k, i in enumerate(idx):
+            line = f"{self.t[i]:10.4g} " + " ".join(f"{x:11.4e}" for x in self.omega[i]) + f" {angle[k]:12.5f}"
+            if self.velocity is not None:
+                line += " " + " ".join(f"{x:11.4e}" for x in self.velocity[i])
+            lines.append(line)
+        return "\n".join(lines)
+
+    def summary(self) -> str:
+        """One paragraph: case, method, solution, exactness, bounds and warnings."""
+        parts = ", ".join(self.exact_parts) if self.exact_parts else "none"
+        s = [f"case {self.case_name}: method {self.method}, solution {self.solution}, exact parts: {parts}"]
+        if self.reason:
+            s.append(f"reason: {self.reason}")
+        for k, v in self.error_bound.items():
+            if v.size:
+                s.append(f"error bound on {k}: max {np.max(v):.3g}")
+        s += [f"warning: {w}" for w in self.warnings]
+        return "\n".join(s)
+
+
+@dataclass(frozen=True)
+class Difference:
+    """Pointwise differences between two trajectories: |d omega| (rad/s), attitude angle (rad), |d v| (m/s)."""
+
+    t: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    attitude: NDArray[np.float64]
+    velocity: NDArray[np.float64] | None
+
+    def max(self) -> dict[str, float]:
+        """Maximum of each difference over the output times."""
+        d = {"omega": float(np.max(self.omega)), "attitude": float(np.max(self.attitude))}
+        if self.velocity is not None:
+            d["velocity"] = float(np.max(self.velocity))
+        return d
