@@ -1,0 +1,190 @@
+"""Command-line interface: ``rigidspin solve | compare | plot | examples | demo``.
+
+A thin layer over the library. ``CASE`` is a TOML file path or the name of a
+shipped example (``rigidspin examples`` lists them). Bad input prints one line
+``rigidspin: error: <field>: <rule>`` to stderr and exits with status 2.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+
+from .case import METHODS, Case, CaseError, load_case
+from .examples import example, example_names, example_text
+from .solve import solve
+from .trajectory import Trajectory
+
+__all__ = ["main"]
+
+DEMO_CASE = "galileo-spinup"
+
+
+def _load(spec: str) -> Case:
+    p = Path(spec)
+    if p.suffix == ".toml" or p.exists():
+        return load_case(p)
+    if spec in example_names():
+        return example(spec)
+    raise CaseError(f"CASE: no such file, and not an example name: {spec!r} (examples: {', '.join(example_names())})")
+
+
+def _write(text: str, out: str | None) -> None:
+    if out is None:
+        sys.stdout.write(text if text.endswith("\n") else text + "\n")
+    else:
+        Path(out).write_text(text, encoding="utf-8")
+        print(f"wrote {out}", file=sys.stderr)
+
+
+def _format(traj: Trajectory, fmt: str) -> str:
+    if fmt == "json":
+        return traj.to_json()
+    if fmt == "csv":
+        return traj.to_csv()
+    return traj.summary() + "\n" + traj.to_table()
+
+
+def _verify_line(traj: Trajectory) -> str:
+    v = traj.extra.get("verify")
+    if not v:
+        return ""
+    s = f"verify against numerical at {len(v['times'])} times: |d omega| {v['omega']:.2e} rad/s, attitude {v['attitude']:.2e} rad"
+    if "velocity" in v:
+        s += f", |d v| {v['velocity']:.2e} m/s"
+    return s
+
+
+def _cmd_solve(a: argparse.Namespace) -> int:
+    case = _load(a.case)
+    traj = solve(case, a.method, verify=a.verify)
+    _write(_format(traj, a.format), a.output)
+    if a.verify:
+        print(_verify_line(traj), file=sys.stderr)
+    return 0
+
+
+def _compare_table(a: Trajectory, b: Trajectory) -> str:
+    d = a.difference(b).max()
+    lines = [
+        f"{a.case_name}: {a.method} ({a.solution}) against {b.method} ({b.solution}), {len(a)} output times, t up to {a.t[-1]:g} s",
+        f"  max |d omega|        {d['omega']:.3e} rad/s",
+        f"  max attitude angle   {d['attitude']:.3e} rad",
+    ]
+    if "velocity" in d:
+        lines.append(f"  max |d velocity|     {d['velocity']:.3e} m/s")
+    return "\n".join(lines)
+
+
+def _cmd_compare(a: argparse.Namespace) -> int:
+    case = _load(a.case)
+    ta = solve(case, a.method)
+    tb = solve(case, a.against)
+    print(_compare_table(ta, tb))
+    if a.plot:
+        from .plots import plot_difference
+
+        print(f"wrote {plot_difference(ta, tb, a.plot)}")
+    return 0
+
+
+def _cmd_plot(a: argparse.Namespace) -> int:
+    from .plots import plot_trajectory
+
+    case = _load(a.case)
+    trajs = [solve(case, a.method)]
+    if a.against:
+        trajs.append(solve(case, a.against))
+    print(f"wrote {plot_trajectory(trajs, a.output)}")
+    return 0
+
+
+def _cmd_examples(a: argparse.Namespace) -> int:
+    if a.name:
+        if a.name not in example_names():
+            raise CaseError(f"examples: unknown example {a.name!r}; available: {', '.join(example_names())}")
+        sys.stdout.write(example_text(a.name))
+        return 0
+    for n in example_names():
+        c = example(n)
+        print(f"{n:22s} {c.description.splitlines()[0][:100] if c.description else ''}")
+    return 0
+
+
+def _cmd_demo(a: argparse.Namespace) -> int:
+    case = example(DEMO_CASE)
+    traj = solve(case, verify=True)
+    print(f"rigidspin demo: {case.description}\n")
+    print(traj.summary())
+    print(_verify_line(traj))
+    print()
+    print(traj.to_table(rows=10))
+    try:
+        from .plots import plot_trajectory
+    except ImportError:  # pragma: no cover
+        return 0
+    out = Path(a.output).resolve()
+    try:
+        plot_trajectory(traj, out)
+    except RuntimeError as exc:
+        print(f"(no figure: {exc})")
+        return 0
+    print(f"\nfigure written to {out}")
+    return 0
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="rigidspin", description="Closed-form rigid-body rotation under constant torques.")
+    sub = p.add_subparsers(dest="command", required=True)
+    method_help = f"method: {', '.join(METHODS)} (default: the case file's [solve] method)"
+
+    s = sub.add_parser("solve", help="solve a case file and print or write the result")
+    s.add_argument("case", help="TOML case file or example name")
+    s.add_argument("--method", choices=METHODS, default=None, help=method_help)
+    s.add_argument("--format", choices=("json", "csv", "table"), default="table")
+    s.add_argument("-o", "--output", help="write to this file instead of stdout")
+    s.add_argument("--verify", action="store_true", help="re-check against numerical integration at a few times")
+    s.set_defaults(func=_cmd_solve)
+
+    c = sub.add_parser("compare", help="max differences between two methods on one case")
+    c.add_argument("case")
+    c.add_argument("--method", choices=METHODS, default="auto")
+    c.add_argument("--against", choices=METHODS, default="numerical")
+    c.add_argument("--plot", metavar="FILE.png", help="also plot the differences against time")
+    c.set_defaults(func=_cmd_compare)
+
+    pl = sub.add_parser("plot", help="plot omega, attitude and velocity against time")
+    pl.add_argument("case")
+    pl.add_argument("-o", "--output", required=True, metavar="FILE.png")
+    pl.add_argument("--method", choices=METHODS, default=None, help=method_help)
+    pl.add_argument("--against", choices=METHODS, default=None, help="overlay a second method")
+    pl.set_defaults(func=_cmd_plot)
+
+    e = sub.add_parser("examples", help="list the shipped example cases, or print one")
+    e.add_argument("name", nargs="?")
+    e.set_defaults(func=_cmd_examples)
+
+    d = sub.add_parser("demo", help="solve the Galileo spin-up, print a table and write a figure")
+    d.add_argument("-o", "--output", default="rigidspin-demo.png")
+    d.set_defaults(func=_cmd_demo)
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the CLI; returns the exit status (0 ok, 2 bad input)."""
+    parser = _parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args))
+    except (CaseError, ValueError) as exc:
+        print(f"rigidspin: error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"rigidspin: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

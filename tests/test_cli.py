@@ -1,0 +1,89 @@
+"""The CLI in-process: each subcommand, exit codes, output shape."""
+
+import json
+
+import numpy as np
+import pytest
+
+import rigidspin
+from rigidspin.cli import main
+
+
+def test_solve_json_matches_contract(capsys):
+    assert main(["solve", "romano-theorem4", "--method", "numerical", "--format", "json"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    for key in ("case", "method", "solution", "exact", "exact_parts", "t", "omega", "R_NB",
+                "quaternion", "error_bound", "warnings"):
+        assert key in d
+    n = len(d["t"])
+    assert np.shape(d["omega"]) == (n, 3)
+    assert np.shape(d["R_NB"]) == (n, 3, 3)
+    assert np.shape(d["quaternion"]) == (n, 4)
+    assert "velocity" not in d  # no [force]
+    assert d["method"] == "numerical" and d["exact"] is False
+    q = np.array(d["quaternion"])
+    assert np.max(np.abs(np.linalg.norm(q, axis=1) - 1)) < 1e-14
+
+
+def test_solve_file_csv_to_output(tmp_path, capsys):
+    case = tmp_path / "g.toml"
+    assert main(["examples", "galileo-spinup"]) == 0
+    case.write_text(capsys.readouterr().out)
+    out = tmp_path / "g.csv"
+    assert main(["solve", str(case), "--method", "numerical", "--format", "csv", "-o", str(out)]) == 0
+    lines = out.read_text().splitlines()
+    assert lines[0].split(",")[:8] == ["t", "omega1", "omega2", "omega3", "qx", "qy", "qz", "qw"]
+    assert "vz" in lines[0]
+    assert len(lines) == 1 + 223
+
+
+def test_bad_case_exits_2_with_one_line(tmp_path, capsys):
+    case = tmp_path / "bad.toml"
+    case.write_text('[body]\ninertia = [1.0, 1.0, 3.0]\n[initial]\nomega = [0,0,1]\n[time]\nstop = 1.0\nnum = 2\n')
+    assert main(["solve", str(case)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.count("\n") == 0
+    assert err.startswith("rigidspin: error: body.inertia: must satisfy the triangle inequality")
+    assert "Traceback" not in err
+
+
+def test_unknown_case_name(capsys):
+    assert main(["solve", "no-such-case"]) == 2
+    assert "not an example name" in capsys.readouterr().err
+
+
+def test_examples_list_and_show(capsys):
+    assert main(["examples"]) == 0
+    out = capsys.readouterr().out
+    for n in rigidspin.example_names():
+        assert n in out
+    assert main(["examples", "nope"]) == 2
+
+
+def test_compare_table(capsys):
+    assert main(["compare", "romano-theorem4", "--method", "numerical", "--against", "numerical"]) == 0
+    out = capsys.readouterr().out
+    assert "max |d omega|        0.000e+00 rad/s" in out
+    assert "max attitude angle" in out
+
+
+def test_solve_verify(capsys):
+    assert main(["solve", "romano-theorem4", "--method", "numerical", "--verify"]) == 0
+    assert "verify against numerical at 5 times" in capsys.readouterr().err
+
+
+def test_plot_compare_plot_and_demo(tmp_path, capsys, monkeypatch):
+    pytest.importorskip("matplotlib")
+    png = tmp_path / "p.png"
+    assert main(["plot", "romano-theorem4", "-o", str(png), "--method", "numerical"]) == 0
+    assert png.stat().st_size > 10_000
+    png2 = tmp_path / "d.png"
+    assert main(["compare", "romano-theorem4", "--method", "numerical", "--against", "numerical",
+                 "--plot", str(png2)]) == 0
+    assert png2.stat().st_size > 10_000
+    monkeypatch.chdir(tmp_path)
+    assert main(["demo"]) == 0
+    out = capsys.readouterr().out
+    assert "galileo-spinup" in out
+    assert "figure written to" in out
+    assert (tmp_path / "rigidspin-demo.png").stat().st_size > 10_000
