@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .rotations import rotation_angle_between
+from .rotations import euler312_from_dcm, rotation_angle_between
 from .trajectory import Trajectory
 
 __all__ = ["plot_trajectory", "plot_difference"]
@@ -25,7 +25,7 @@ def _pyplot():
 
 
 def plot_trajectory(trajs: Trajectory | Sequence[Trajectory], path: str | Path, *, title: str | None = None) -> Path:
-    """Omega, attitude (3-1-2 angles or quaternion) and velocity against time, to a PNG.
+    """Omega, attitude (3-1-2 angles of Beck & Longuski Eq. 47) and velocity against time, to a PNG.
 
     Several trajectories of the same case are overlaid (solid, then dashed).
     """
@@ -35,19 +35,24 @@ def plot_trajectory(trajs: Trajectory | Sequence[Trajectory], path: str | Path, 
     nrow = 3 if has_v else 2
     fig, axes = plt.subplots(nrow, 1, figsize=(8, 2.6 * nrow), sharex=True)
     styles = ["-", "--", ":", "-."]
+    twin = None
     for k, tr in enumerate(trajs):
         ls = styles[k % len(styles)]
         lab = f"{tr.method}"
         for i in range(3):
             axes[0].plot(tr.t, tr.omega[:, i], ls, color=f"C{i}", label=f"omega{i + 1} ({lab})")
-        q = tr.quaternion
-        for i, n in enumerate("xyzw"):
-            axes[1].plot(tr.t, q[:, i], ls, color=f"C{i}", label=f"q{n} ({lab})")
+        e = euler312_from_dcm(tr.R_NB)
+        axes[1].plot(tr.t, e[:, 0], ls, color="C0", label=f"phi_x ({lab})")
+        axes[1].plot(tr.t, e[:, 1], ls, color="C1", label=f"phi_y ({lab})")
+        twin = twin or axes[1].twinx()
+        twin.plot(tr.t, np.unwrap(e[:, 2]), ls, color="C2", label=f"phi_z ({lab})")
         if has_v and tr.velocity is not None:
             for i, n in enumerate("xyz"):
                 axes[2].plot(tr.t, tr.velocity[:, i], ls, color=f"C{i}", label=f"v{n} ({lab})")
     axes[0].set_ylabel("omega [rad/s]")
-    axes[1].set_ylabel("quaternion of R_NB")
+    axes[1].set_ylabel("3-1-2 angles phi_x, phi_y [rad]")
+    twin.set_ylabel("phi_z, unwrapped [rad]", color="C2")
+    twin.legend(fontsize=7, loc="lower right")
     if has_v:
         axes[2].set_ylabel("velocity [m/s]")
     axes[-1].set_xlabel("t [s]")
