@@ -1,0 +1,457 @@
+"""Romano (2008) Sec. 3: a spherical rigid body under a constant body-fixed torque.
+
+For ``I1 = I2 = I3 = I`` Euler's equations (Romano Eq. 3) give
+``omega(t) = omega0 + (m / I) t`` and the attitude obeys Romano Eq. 4,
+``dR_NB/dt = R_NB Omega(omega)``.  Romano solves Eq. 4 through the Riccati
+equation (Eq. 7) of the stereographic variables w_k, with 1F1 of complex first
+parameter (Eqs. 8-14).  This module computes the *same* exact solution through
+the linear SU(2) (spinor) form of Eq. 7, which is finite everywhere (papers'
+erratum 3: no pole of w_k) and handles any initial attitude directly
+(erratum 1: no constants c_k to invert).
+
+The reduction
+-------------
+Corollary 2 (Romano Eqs. 15-19): in a body-fixed frame K whose third axis is
+the torque direction u (``R_KB u = e3``, Eq. 17), the body rate is
+``omega_K = (p0, q0, r0 + U t)`` with ``U = |omega_dot|``.  Writing the
+attitude quaternion of R_NK as an SU(2) matrix ``Q = w I - i (x sx + y sy + z sz)``
+the kinematics ``dq/dt = q (x) [omega, 0] / 2`` become ``Q' = -(i/2) Q (omega . s)``.
+Its adjoint ``W = V^H`` (``Q = Q0 V``) solves ``W' = (i/2) H W`` with
+``H = [[s, conj(gamma)], [gamma, -s]]``, ``s = r0 + U t``, ``gamma = p0 + i q0``:
+a Landau-Zener problem.  With ``x = s / sqrt(U)``, ``k = |gamma| / sqrt(U)`` and
+the phase of gamma removed by a constant rotation about e3, it is the
+one-parameter system
+
+    chi'(x) = (i/2) (x sz + k sx) chi(x),                                (*)
+
+whose components solve Weber's equation ``chi1'' + (x^2/4 + k^2/4 - i/2) chi1 = 0``,
+i.e. D_nu(e^{i pi/4} x) with Romano's ``nu = -1 - i k^2/4`` (Eq. 10).  Romano's
+``w_k`` (Eq. 8) is the ratio chi2/chi1 of a solution of (*) (in his scaling).
+
+How (*) is solved (the best-conditioned route, cost independent of t)
+--------------------------------------------------------------------
+* ``|x| >= X(k)``: the exact solutions with the large-|x| asymptotic expansion
+  (the 2x2 form of DLMF 12.9.1 for D_nu),
+  ``chi_A = exp(i Theta) (f, g)``, ``Theta = x^2/4 + mu ln|x|``, ``mu = k^2/4``,
+  ``f = sum f_n x^-2n``, ``g = sum g_n x^-(2n+1)``, with the recurrence
+  ``g_0 = k/2``, ``g_n = (mu + 2in)(i mu - 2n + 1) g_{n-1} / (2n)``,
+  ``f_n = k (i mu - 2n + 1) g_{n-1} / (4n)`` (derived here by substituting into
+  (*)), and ``chi_B = (-conj g, conj f) exp(-i Theta)``.  X(k) is chosen so
+  that the truncated series is accurate to < 1e-17.  The phase ``x^2/4 =
+  s^2/(4U)`` is formed and reduced mod 2 pi in double-double arithmetic.
+* ``|x| < X(k)``: Taylor stepping of (*) (polynomial coefficients, an exact
+  three-term recurrence for the Taylor coefficients; DLMF 13.29 style).
+* Limits: ``|gamma| = 0`` (rate along the torque: rotation about u, elementary);
+  ``U = 0`` (torque-free: ``R = R0 expm(skew(omega0) t)``).
+
+References
+----------
+M. Romano, "Exact analytic solutions for the rotation of an axially symmetric
+rigid body subjected to a constant torque", Celest. Mech. Dyn. Astr. 101 (2008)
+375-390, Sec. 3.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..rotations import axis_angle_dcm, dcm_from_quaternion
+
+__all__ = ["sphere_attitude", "sphere", "frame_K"]
+
+_SZ = np.array([[1.0, 0.0], [0.0, -1.0]], dtype=complex)
+_SX = np.array([[0.0, 1.0], [1.0, 0.0]], dtype=complex)
+_TWO_PI = 2.0 * np.pi
+
+
+# --------------------------------------------------------------------------
+# double-double helpers (error-free transformations) for the huge phases
+# --------------------------------------------------------------------------
+_SPLIT = 134217729.0  # 2^27 + 1
+
+
+def _two_sum(a, b):
+    s = a + b
+    bb = s - a
+    return s, (a - (s - bb)) + (b - bb)
+
+
+def _split(a):
+    c = _SPLIT * a
+    hi = c - (c - a)
+    return hi, a - hi
+
+
+def _two_prod(a, b):
+    p = a * b
+    ah, al = _split(a)
+    bh, bl = _split(b)
+    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
+
+
+def _dd_add(ah, al, bh, bl):
+    s, e = _two_sum(ah, bh)
+    e = e + al + bl
+    return _two_sum(s, e)
+
+
+def _dd_mul(ah, al, bh, bl):
+    p, e = _two_prod(ah, bh)
+    e = e + (ah * bl + al * bh)
+    return _two_sum(p, e)
+
+
+def _dd_div_d(ah, al, b):
+    q1 = ah / b
+    p, e = _two_prod(q1, b)
+    r = ((ah - p) - e + al) / b
+    return _two_sum(q1, r)
+
+
+# 2 pi = _C_HI + _C_LO to ~1e-32 (_C_LO = 2 pi - fl(2 pi), from mpmath at 40 digits)
+_C_HI = _TWO_PI
+_C_LO = 2.4492935982947064e-16
+
+
+def _reduce_phase(hi, lo):
+    """(hi + lo) mod 2 pi, to ~1e-16 absolute for |hi| up to ~1e30."""
+    n = np.round(hi / _TWO_PI)
+    p1, e1 = _two_prod(n, _C_HI)  # exact: n * C_HI = p1 + e1
+    r, er = _two_sum(hi, -p1)
+    return r + (lo + er - e1 - n * _C_LO)
+
+
+def _quarter_s2_over_U(r0, U, t):
+    """Reduced phase ``(r0 + U t)^2 / (4 U) mod 2 pi`` (double-double)."""
+    ph, pl = _two_prod(U, t)
+    sh, sl = _dd_add(r0, 0.0, ph, pl)
+    qh, ql = _dd_mul(sh, sl, sh, sl)
+    qh, ql = _dd_div_d(qh, ql, 4.0 * U)
+    return _reduce_phase(qh, ql)
+
+
+# --------------------------------------------------------------------------
+# the scaled Landau-Zener system (*)
+# --------------------------------------------------------------------------
+def _taylor_step(F, c, h, k):
+    """Propagate fundamental matrices ``F`` (N,2,2) from ``x = c`` to ``c + h``.
+
+    Taylor coefficients of (*) about c: with ``A0 = c sz + k sx`` and
+    ``b_n = T_n h^n``, ``(n+1) b_{n+1} = (i h / 2)(A0 b_n + h sz b_{n-1})``.
+    ``c``, ``h`` shape (N,).  Requires ``|h| * sqrt(c^2 + k^2) / 2`` moderate
+    (<= ~3); terms are summed until negligible.
+    """
+    c = np.asarray(c, dtype=float)
+    h = np.asarray(h, dtype=float)
+    A0 = c[:, None, None] * _SZ + k * _SX
+    ih2 = 0.5j * h[:, None, None]
+    b_prev = np.zeros_like(F)
+    b = F.astype(complex)
+    out = b.copy()
+    scale = np.abs(F).max()
+    for n in range(200):
+        b_next = ih2 * (A0 @ b + h[:, None, None] * (_SZ @ b_prev)) / (n + 1)
+        out = out + b_next
+        b_prev, b = b, b_next
+        if n > 4 and np.abs(b).max() + np.abs(b_prev).max() < 1e-18 * scale:
+            break
+    return out
+
+
+def _step_size(c, k):
+    """Step with local phase ``|h| sqrt(c^2 + k^2 + |h| |c|) / 2 <= 1.5``."""
+    w = 0.5 * np.sqrt(c * c + k * k)
+    h = 1.5 / max(w, 1e-3)
+    # allow for the growth of |x| across the step
+    return min(h, 1.5 / max(0.5 * np.sqrt((abs(c) + h) ** 2 + k * k), 1e-3), 2.0)
+
+
+def _asym_coeffs(k, nmax=400):
+    """f_n, g_n of the large-|x| expansion (recurrence in the module docstring)."""
+    mu = 0.25 * k * k
+    f = [1.0 + 0j]
+    g = [0.5 * k + 0j]
+    for n in range(1, nmax):
+        gp = g[-1]
+        f.append(k * (1j * mu - 2 * n + 1) * gp / (4 * n))
+        g.append((mu + 2j * n) * (1j * mu - 2 * n + 1) * gp / (2 * n))
+    return np.array(f), np.array(g)
+
+
+def _asym_plan(k):
+    """Radius X(k) and number of terms for the asymptotic expansion at |x| >= X.
+
+    Chosen so that the smallest term is < 1e-17 while the largest term stays
+    <= 4 (no cancellation beyond a couple of bits).
+    """
+    f, g = _asym_coeffs(k)
+    mag = np.maximum(np.abs(f), np.abs(g))
+    X = 8.0
+    while True:
+        logt = np.log(mag + 1e-300) - 2 * np.arange(mag.size) * np.log(X)
+        small = np.nonzero(logt < np.log(1e-17))[0]
+        if small.size:
+            nt = int(small[0])
+            if np.all(logt[: nt + 1] < np.log(4.0)) and (
+                nt == 0 or np.all(np.diff(logt[nt - 1 : nt + 1]) < 0)
+            ):
+                return X, nt + 1
+        X *= 1.1
+
+
+def _asym_fund(x, k, nt, theta_red):
+    """Fundamental matrix ``[[a, -conj b], [b, conj a]]`` of (*) at |x| >= X.
+
+    ``theta_red`` = Theta(x) = x^2/4 + mu ln|x| reduced mod 2 pi, given by caller.
+    """
+    f, g = _asym_coeffs(k, nt)
+    x = np.asarray(x, dtype=float)
+    y = 1.0 / (x * x)
+    F = np.zeros(x.shape, complex)
+    G = np.zeros(x.shape, complex)
+    for n in range(nt - 1, -1, -1):  # Horner in 1/x^2
+        F = F * y + f[n]
+        G = G * y + g[n]
+    G = G / x
+    e = np.exp(1j * theta_red)
+    a = e * F
+    b = e * G
+    out = np.empty(x.shape + (2, 2), complex)
+    out[..., 0, 0] = a
+    out[..., 1, 0] = b
+    out[..., 0, 1] = -np.conj(b)
+    out[..., 1, 1] = np.conj(a)
+    return out
+
+
+def _inv_su2(F):
+    """Inverse of a matrix ``c * SU(2)`` (c > 0): ``F^H / det``."""
+    det = (F[..., 0, 0] * F[..., 1, 1] - F[..., 0, 1] * F[..., 1, 0]).real
+    return np.conj(np.swapaxes(F, -1, -2)) / det[..., None, None]
+
+
+class _Chi:
+    """Global fundamental matrix F(x) of (*), evaluable at any real x.
+
+    F = Phi_+ (asymptotic) for x >= X; Taylor-stepped from X for |x| < X;
+    Phi_-(x) N for x <= -X.  Middle nodes are built lazily over [lo, X].
+    """
+
+    def __init__(self, k, r0, U):
+        self.k = float(k)
+        self.r0 = float(r0)
+        self.U = float(U)
+        self.X, self.nt = _asym_plan(self.k)
+        self.mu = 0.25 * self.k**2
+        self._nodes = None
+        self._N = None
+
+    def _build_nodes(self):
+        k, X = self.k, self.X
+        xs = [X]
+        Fs = [_asym_fund(np.array([X]), k, self.nt, self._theta_x(np.array([X])))[0]]
+        x = X
+        while x > -X:
+            h = _step_size(x, k)
+            h = min(h, x + X)
+            Fn = _taylor_step(Fs[-1][None], np.array([x]), np.array([-h]), k)[0]
+            x = x - h
+            if abs(x + X) < 1e-12 * X:
+                x = -X
+            xs.append(x)
+            Fs.append(Fn)
+        self._nodes = (np.array(xs[::-1]), np.array(Fs[::-1]))
+        Fm = _asym_fund(np.array([-X]), k, self.nt, self._theta_x(np.array([-X])))[0]
+        self._N = _inv_su2(Fm) @ self._nodes[1][0]
+
+    def _theta_x(self, x):
+        x = np.asarray(x, dtype=float)
+        return np.mod(0.25 * x * x + self.mu * np.log(np.abs(x)), _TWO_PI)
+
+    def F_at(self, s_hi, s_lo=None):
+        """F at x = s / sqrt(U); ``s`` physical (rad/s), for accurate phases."""
+        s_hi = np.atleast_1d(np.asarray(s_hi, dtype=float))
+        s_lo = np.zeros_like(s_hi) if s_lo is None else np.atleast_1d(s_lo)
+        sq = np.sqrt(self.U)
+        x = (s_hi + s_lo) / sq
+        out = np.empty(x.shape + (2, 2), complex)
+        pos = x >= self.X
+        neg = x <= -self.X
+        mid = ~(pos | neg)
+        for sel in (pos, neg):
+            if np.any(sel):
+                qh, ql = _dd_mul(s_hi[sel], s_lo[sel], s_hi[sel], s_lo[sel])
+                qh, ql = _dd_div_d(qh, ql, 4.0 * self.U)
+                th = _reduce_phase(*_dd_add(qh, ql, self.mu * np.log(np.abs(x[sel])), 0.0))
+                out[sel] = _asym_fund(x[sel], self.k, self.nt, th)
+        if np.any(neg) or np.any(mid):
+            if self._nodes is None:
+                self._build_nodes()
+        if np.any(neg):
+            out[neg] = out[neg] @ self._N
+        if np.any(mid):
+            xn, Fn = self._nodes
+            xm = x[mid]
+            j = np.clip(np.searchsorted(xn, xm), 1, xn.size - 1)
+            j = np.where(np.abs(xn[j - 1] - xm) < np.abs(xn[j] - xm), j - 1, j)
+            out[mid] = _taylor_step(Fn[j], xn[j], xm - xn[j], self.k)
+        return out
+
+
+# --------------------------------------------------------------------------
+# frames and SU(2) -> DCM
+# --------------------------------------------------------------------------
+def frame_K(u: ArrayLike) -> NDArray[np.float64]:
+    """A constant rotation ``R_KB`` with ``R_KB u = e3`` (Romano Eq. 17).
+
+    Built from Romano Eq. 18 with the papers' erratum 2
+    (``beta = atan2(sqrt(u1^2 + u2^2), u3)``), i.e.
+    ``R_KB = Ry(-beta) Rz(-alpha)`` as printed (passive elementary rotations).
+    """
+    u = np.asarray(u, dtype=float)
+    u = u / np.linalg.norm(u)
+    alpha = np.arctan2(u[1], u[0])  # Romano Eq. 18
+    beta = np.arctan2(np.hypot(u[0], u[1]), u[2])  # erratum 2
+    ca, sa, cb, sb = np.cos(alpha), np.sin(alpha), np.cos(beta), np.sin(beta)
+    Rb = np.array([[cb, 0.0, -sb], [0.0, 1.0, 0.0], [sb, 0.0, cb]])
+    Ra = np.array([[ca, sa, 0.0], [-sa, ca, 0.0], [0.0, 0.0, 1.0]])
+    return Rb @ Ra  # Romano Eq. 18
+
+
+def _dcm_from_su2(V):
+    """DCM of ``V = w I - i (x sx + y sy + z sz)`` (quaternion [x, y, z, w])."""
+    w = V[..., 0, 0].real
+    z = -V[..., 0, 0].imag
+    y = -V[..., 0, 1].real
+    x = -V[..., 0, 1].imag
+    return dcm_from_quaternion(np.stack([x, y, z, w], axis=-1))
+
+
+def _as_time(t):
+    t_arr = np.asarray(t, dtype=float)
+    scalar = t_arr.ndim == 0
+    t1 = np.atleast_1d(t_arr)
+    if t1.ndim != 1:
+        raise ValueError(f"t must be a scalar or 1-D array, got shape {t_arr.shape}")
+    if not np.all(np.isfinite(t1)):
+        raise ValueError("t must be finite")
+    return t1, scalar
+
+
+def sphere_attitude(
+    t: ArrayLike,
+    omega0: ArrayLike,
+    omega_dot: ArrayLike,
+    R0: ArrayLike | None = None,
+) -> NDArray[np.float64]:
+    """Attitude for a body rate linear in time, ``omega(t) = omega0 + omega_dot t``.
+
+    Exact closed-form solution of Romano Eq. 4 (``dR_NB/dt = R_NB Omega(omega)``)
+    for ``omega`` in body components, linear in t: Romano Theorem 1 /
+    Corollaries 1-2, evaluated through the SU(2) form (see module docstring).
+
+    Parameters
+    ----------
+    t : array_like, shape (N,) or scalar
+        Times, s (any real; t = 0 is the initial state; negative t runs backwards).
+    omega0 : array_like, shape (3,)
+        Body rate at t = 0, body components, rad/s.
+    omega_dot : array_like, shape (3,)
+        Constant body-frame angular acceleration, rad/s^2 (may be zero or
+        parallel to ``omega0``).
+    R0 : array_like, shape (3, 3), optional
+        ``R_NB(0)`` (maps body to inertial components); identity by default.
+
+    Returns
+    -------
+    R_NB : ndarray, shape (N, 3, 3) (or (3, 3) for scalar t)
+        Rotation matrices mapping body to inertial components.
+    """
+    t1, scalar = _as_time(t)
+    w0 = np.asarray(omega0, dtype=float).reshape(3)
+    wd = np.asarray(omega_dot, dtype=float).reshape(3)
+    R0m = np.eye(3) if R0 is None else np.asarray(R0, dtype=float).reshape(3, 3)
+    U = float(np.linalg.norm(wd))
+    if U == 0.0:
+        # torque-free: Romano Eq. 6 is exact for constant omega
+        wn = float(np.linalg.norm(w0))
+        if wn == 0.0:
+            E = np.broadcast_to(np.eye(3), (t1.size, 3, 3)).copy()
+        else:
+            E = axis_angle_dcm(w0 / wn, wn * t1)
+        R = R0m @ E
+        return R[0] if scalar else R
+    RKB = frame_K(wd)
+    wK = RKB @ w0  # Romano Eq. 19
+    p0, q0, r0 = wK
+    gam = complex(p0, q0)
+    g = abs(gam)
+    if g == 0.0:
+        # omega parallel to the torque: rotation about u by r0 t + U t^2 / 2
+        ph, pl = _two_prod(U, t1 * t1)
+        ang_h, ang_l = _dd_add(*_two_prod(r0, t1), 0.5 * ph, 0.5 * pl)
+        ang = _reduce_phase(ang_h, ang_l)
+        EK = axis_angle_dcm(np.array([0.0, 0.0, 1.0]), ang)
+    else:
+        sq = np.sqrt(U)
+        k = g / sq
+        chi = _Chi(k, r0, U)
+        ph, pl = _two_prod(U, t1)
+        s_hi, s_lo = _dd_add(r0, 0.0, ph, pl)  # s = r0 + U t
+        F1 = chi.F_at(s_hi, s_lo)
+        F0 = chi.F_at(np.array([r0]))
+        Wchi = F1 @ _inv_su2(F0)
+        # undo the phase of gamma: psi = D chi, D = diag(e^{-i phi/2}, e^{i phi/2})
+        phi = np.angle(gam)
+        D = np.diag([np.exp(-0.5j * phi), np.exp(0.5j * phi)])
+        Wpsi = D @ Wchi @ np.conj(D)
+        V = np.conj(np.swapaxes(Wpsi, -1, -2))
+        EK = _dcm_from_su2(V)
+    R = R0m @ RKB.T @ EK @ RKB  # Romano Eq. 16 (R_NB = R_BN^T)
+    return R[0] if scalar else R
+
+
+def sphere(
+    t: ArrayLike,
+    I: float,
+    torque: ArrayLike,
+    omega0: ArrayLike,
+    R0: ArrayLike | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Spherical body (I1 = I2 = I3 = I) under a constant body-fixed torque.
+
+    Romano Theorem 1 / Corollary 2: ``omega(t) = omega0 + (torque / I) t``
+    (Romano Eq. 3 with equal moments) and ``R_NB(t)`` from :func:`sphere_attitude`.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,) or scalar
+        Times, s.
+    I : float
+        Moment of inertia, kg m^2 (> 0).
+    torque : array_like, shape (3,)
+        Body-fixed torque, N m.
+    omega0 : array_like, shape (3,)
+        Initial body rate, body components, rad/s.
+    R0 : array_like, shape (3, 3), optional
+        ``R_NB(0)``, body to inertial; identity by default.
+
+    Returns
+    -------
+    omega : ndarray, shape (N, 3)
+        Body rate, body components, rad/s.
+    R_NB : ndarray, shape (N, 3, 3)
+        Body-to-inertial rotation matrices.
+    """
+    I = float(I)
+    if not I > 0:
+        raise ValueError(f"I must be positive, got {I!r}")
+    t1, scalar = _as_time(t)
+    wd = np.asarray(torque, dtype=float).reshape(3) / I
+    w0 = np.asarray(omega0, dtype=float).reshape(3)
+    omega = w0 + wd * t1[:, None]  # Romano Eq. 3 with I1 = I2 = I3
+    R = sphere_attitude(t1, w0, wd, R0)
+    if scalar:
+        return omega[0], R[0]
+    return omega, R
