@@ -1,0 +1,635 @@
+"""Axially symmetric rigid body: Romano's Theorems 2-5 through Hestenes' reduction.
+
+For a body with ``I1 = I2 = I`` (Romano 2008, Eq. 20) the rotation is split
+(Romano Sec. 4, after Hestenes 1999) into
+
+- the motion of a "virtual" sphere ``S`` of inertia ``I`` with respect to the
+  inertial frame ``N``, whose angular velocity is ``omega_h = h / I``
+  (Eqs. 23-25), and
+- the spin of the body frame ``B`` relative to ``S`` about the symmetry axis
+  ``sigma_3`` at the rate ``omega_e = A (omega_h . e)``, ``A = (I - I3)/I3``
+  (Eq. 26).
+
+Conventions of this module (the project's, see ``rotations.py``): ``R_NB`` maps
+body components to inertial components, ``v_N = R_NB v_B``; the papers'
+``R_BN`` is its transpose. Romano's Eq. 27 is, in the paper's mapping,
+``v_B = R_BS v_S`` with ``R_BS = [[c, s, 0], [-s, c, 0], [0, 0, 1]]``
+(``c = cos f``, ``s = sin f``), so ``R_SB = R_BS^T = rot_z(f)``, the *active*
+rotation by ``+f`` about ``sigma_3``. Then Romano's Eq. 37,
+``R_BN = R_BS R_SN``, transposed, reads
+
+    R_NB(t) = R_NS(t) @ rot_z(f(t)),        R_NS(0) = R_NB(0) = R0,
+
+(Assumptions 1: ``R_BS(0) = I``), where ``R_NS`` obeys ``dR_NS/dt = R_NS
+Omega(S omega_SN)`` (Eq. 35) with the sphere's body rate ``S omega_SN`` linear
+in time for Theorems 2-4 (constant for Theorem 5). That kinematics is the
+virtual-sphere primitive :func:`rigidspin.analytic.spherical.sphere_attitude`
+(Romano Sec. 3, Theorem 1 / Corollary 2), used here for Theorems 2-4.
+Theorem 5 is elementary (Eq. 62-64).
+
+Angles that grow without bound (``f ~ (I - I3)/I r t``, the sphere's rotation
+angle ``|omega| t``) are formed in double-double arithmetic (error-free
+products) and reduced modulo ``2 pi`` with a two-part ``2 pi``, so the
+evaluation cost and the absolute phase error (about 1e-16 rad) do not grow
+with ``t``.
+
+References
+----------
+M. Romano, "Exact analytic solutions for the rotation of an axially symmetric
+rigid body subjected to a constant torque", Celest. Mech. Dyn. Astr. 101,
+375-390 (2008), Sections 4 and 5.
+D. Hestenes, New Foundations for Classical Mechanics, Kluwer (1999).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ..rotations import axis_angle_dcm, orthonormality_error
+
+__all__ = [
+    "theorem2",
+    "theorem3",
+    "theorem3_rate",
+    "theorem4",
+    "theorem5",
+    "classify",
+    "why_not",
+    "THEOREMS",
+]
+
+THEOREMS = ("theorem2", "theorem3", "theorem4", "theorem5")
+
+# ---------------------------------------------------------------------------
+# double-double helpers (error-free transformations; Dekker 1971, Knuth)
+# ---------------------------------------------------------------------------
+
+_SPLIT = 134217729.0  # 2**27 + 1
+_TWO_PI = 6.283185307179586  # 2 pi rounded to double
+_TWO_PI_D1 = 2.4492935982947064e-16  # 2 pi - _TWO_PI, rounded
+_TWO_PI_D2 = -5.989539619436679e-33  # 2 pi - _TWO_PI - _TWO_PI_D1, rounded
+
+
+def _two_sum(a, b):
+    s = a + b
+    bb = s - a
+    return s, (a - (s - bb)) + (b - bb)
+
+
+def _quick_two_sum(a, b):  # |a| >= |b|
+    s = a + b
+    return s, b - (s - a)
+
+
+def _split(a):
+    c = _SPLIT * a
+    hi = c - (c - a)
+    return hi, a - hi
+
+
+def _two_prod(a, b):
+    p = a * b
+    ah, al = _split(a)
+    bh, bl = _split(b)
+    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
+
+
+def _dd_add(a, b):
+    s, e = _two_sum(a[0], b[0])
+    return _quick_two_sum(s, e + (a[1] + b[1]))
+
+
+def _dd_mul(a, b):
+    p, e = _two_prod(a[0], b[0])
+    return _quick_two_sum(p, e + (a[0] * b[1] + a[1] * b[0]))
+
+
+def _dd_div(a, b):
+    q1 = a[0] / b[0]
+    p, e = _two_prod(q1, b[0])
+    rem = (((a[0] - p) - e) + a[1] - q1 * b[1]) / b[0]
+    return _quick_two_sum(q1, rem)
+
+
+def _dd_sqrt(a):
+    x = np.sqrt(a[0])
+    if x == 0.0:
+        return 0.0, 0.0
+    p, e = _two_prod(x, x)
+    return _quick_two_sum(x, (((a[0] - p) - e) + a[1]) / (2.0 * x))
+
+
+def _dd(x):
+    return float(x), 0.0
+
+
+def _reduce_2pi(hi, lo):
+    """``hi + lo`` reduced modulo 2 pi into about ``[-pi, pi]``, absolute error ~1e-16.
+
+    ``np.fmod`` by the double ``_TWO_PI`` is exact; the integer multiple ``n``
+    then still owes ``n (2 pi - _TWO_PI)``, an error-free product with the
+    two-part remainder of 2 pi. Valid while ``n < 2**52`` (``|hi| < 2.8e16``).
+    """
+    hi = np.asarray(hi, dtype=float)
+    lo = np.asarray(lo, dtype=float)
+    r1 = np.fmod(hi, _TWO_PI)  # exact
+    n = np.rint((hi - r1) / _TWO_PI)  # hi = n * _TWO_PI + r1
+    p, e = _two_prod(n, _TWO_PI_D1)
+    r = ((r1 - p) - (e + n * _TWO_PI_D2)) + lo
+    k = np.rint(r / _TWO_PI)
+    return (r - k * _TWO_PI) - k * _TWO_PI_D1
+
+
+# ---------------------------------------------------------------------------
+# input handling
+# ---------------------------------------------------------------------------
+
+
+def _times(t):
+    t = np.asarray(t, dtype=float)
+    if t.ndim > 1:
+        raise ValueError(f"t must be a scalar or a 1-D array of times, got shape {t.shape}")
+    if not np.all(np.isfinite(t)):
+        raise ValueError("t must be finite")
+    return np.atleast_1d(t), t.ndim == 0
+
+
+def _inertia(I, I3):
+    I = float(I)
+    I3 = float(I3)
+    if not (np.isfinite(I) and np.isfinite(I3) and I > 0 and I3 > 0):
+        raise ValueError(f"moments of inertia must be finite and > 0, got I={I}, I3={I3}")
+    return I, I3
+
+
+def _omega0(omega0):
+    w = np.asarray(omega0, dtype=float)
+    if w.shape != (3,) or not np.all(np.isfinite(w)):
+        raise ValueError(f"omega0 must be 3 finite numbers (rad/s), got {omega0!r}")
+    return w
+
+
+def _rot0(R0):
+    if R0 is None:
+        return np.eye(3)
+    R = np.asarray(R0, dtype=float)
+    if R.shape != (3, 3) or not np.all(np.isfinite(R)):
+        raise ValueError(f"R0 must be a finite 3x3 rotation matrix, got shape {R.shape}")
+    err = float(orthonormality_error(R))
+    if err > 1e-9:
+        raise ValueError(f"R0 is not a proper rotation matrix (orthonormality error {err:.3g})")
+    return R
+
+
+def _out(omega, R, scalar):
+    if scalar:
+        return omega[0], R[0]
+    return omega, R
+
+
+def _rot_z(c, s):
+    """``rot_z(f)`` from ``c = cos f``, ``s = sin f``: the active rotation ``R_SB``."""
+    R = np.zeros(c.shape + (3, 3))
+    R[..., 0, 0] = c
+    R[..., 0, 1] = -s
+    R[..., 1, 0] = s
+    R[..., 1, 1] = c
+    R[..., 2, 2] = 1.0
+    return R
+
+
+def _spin_ratio(I, I3):
+    """``(I - I3)/I`` in double-double: ``omega_e = (I - I3)/I r`` (Romano Eq. 51)."""
+    return _dd_div(_two_sum(I, -I3), _dd(I))
+
+
+def _body_from_sphere(f_red, pbar, qbar, r, R_NS):
+    """Romano Eqs. 36-37 in this project's convention.
+
+    Eq. 36: ``B omega_BN = B omega_BS + R_BS S omega_SN`` with ``R_BS = rot_z(-f)``
+    (Eq. 27), giving ``[c pbar + s qbar, -s pbar + c qbar, r]`` (Eqs. 39, 47, 58);
+    Eq. 37 transposed: ``R_NB = R_NS R_SB = R_NS rot_z(f)``.
+    """
+    c, s = np.cos(f_red), np.sin(f_red)
+    omega = np.stack([c * pbar + s * qbar, -s * pbar + c * qbar, r], axis=-1)
+    R_NB = R_NS @ _rot_z(c, s)
+    return omega, R_NB
+
+
+def _sphere(t, omega_s0, omega_s_dot, R0):
+    """Virtual-sphere kinematics ``dR_NS/dt = R_NS Omega(omega_s0 + omega_s_dot t)``."""
+    from .spherical import sphere_attitude  # Romano Sec. 3, Theorem 1 / Corollary 2
+
+    R = np.asarray(sphere_attitude(t, omega_s0, omega_s_dot, R0=R0), dtype=float)
+    return R.reshape(t.shape + (3, 3))
+
+
+# ---------------------------------------------------------------------------
+# Theorems 2-5
+# ---------------------------------------------------------------------------
+
+
+def theorem2(
+    t: ArrayLike,
+    I: float,
+    I3: float,
+    M3: float,
+    omega0: ArrayLike,
+    R0: ArrayLike | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Romano's Theorem 2: constant torque along the symmetry axis, any ``omega0``.
+
+    Parameters
+    ----------
+    t : float or array_like, shape (N,)
+        Times, s (initial state at ``t = 0``).
+    I : float
+        Equal transverse moment of inertia ``I1 = I2 = I``, kg m^2.
+    I3 : float
+        Axial moment of inertia, kg m^2.
+    M3 : float
+        Body-fixed torque along ``sigma_3``, N m (Romano's ``m_3 = I U_3``).
+    omega0 : array_like, shape (3,)
+        Initial body rate ``[p0, q0, r0]``, rad/s, body components.
+    R0 : array_like, shape (3, 3), optional
+        Initial attitude ``R_NB(0)`` (body to inertial); identity by default.
+
+    Returns
+    -------
+    omega : ndarray, shape (N, 3) (or (3,) for scalar t)
+        Body rate of B relative to N in body components, rad/s (Eq. 39).
+    R_NB : ndarray, shape (N, 3, 3) (or (3, 3))
+        Attitude, maps body components to inertial (Eq. 40 transposed).
+    """
+    tt, scalar = _times(t)
+    I, I3 = _inertia(I, I3)
+    M3 = float(M3)
+    p0, q0, r0 = _omega0(omega0)
+    R0 = _rot0(R0)
+    U3 = M3 / I  # Romano Eq. 44: U_3 = m_3 / I
+    # Romano Eq. 32: S omega_SN(0) = [p0, q0, I3/I r0]; Eq. 44: rbar = I3/I r0 + U3 t
+    omega_s0 = np.array([p0, q0, I3 / I * r0])
+    R_NS = _sphere(tt, omega_s0, np.array([0.0, 0.0, U3]), R0)  # Eq. 35 via Corollary 2
+    # Romano Eq. 41 / 46: f = A (I3/I r0 t + U3/2 t^2), A = (I - I3)/I3,
+    # written f = (I - I3)/I (r0 t + m3/(2 I3) t^2), evaluated in double-double.
+    k = _spin_ratio(I, I3)
+    half_m3_over_I3 = _dd_div(_dd(M3), _dd(2.0 * I3))
+    g = _dd_add(_two_prod(r0, tt), _dd_mul(half_m3_over_I3, _two_prod(tt, tt)))
+    f = _dd_mul(k, g)
+    f_red = _reduce_2pi(*f)
+    # Romano Eq. 39: r = r0 + I/I3 U3 t = r0 + M3/I3 t; (pbar, qbar) = (p0, q0) (Eq. 44)
+    r = r0 + (M3 / I3) * tt
+    omega, R = _body_from_sphere(f_red, p0, q0, r, R_NS)
+    return _out(omega, R, scalar)
+
+
+def theorem3_rate(I: float, I3: float, r0: float) -> float:
+    """Turning rate of Theorem 3's torque about ``sigma_3``: ``(I3 - I)/I r0``, rad/s.
+
+    This is ``-omega_e`` (Romano Eq. 51 and the statement of Theorem 3): the torque
+    then stays fixed in the virtual-sphere frame S (Eq. 54).
+    """
+    I, I3 = _inertia(I, I3)
+    return (I3 - I) / I * float(r0)
+
+
+def theorem3(
+    t: ArrayLike,
+    I: float,
+    I3: float,
+    magnitude: float,
+    phase: float,
+    omega0: ArrayLike,
+    R0: ArrayLike | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Romano's Theorem 3: transverse torque turning about the symmetry axis.
+
+    The body torque is ``M_B(t) = magnitude [cos(rate t + phase), sin(rate t + phase), 0]``
+    with ``rate = theorem3_rate(I, I3, r0) = (I3 - I)/I r0`` (no axial torque,
+    so ``r = r0`` stays constant). Romano's Eq. 53 is the case ``phase = 0``.
+
+    Parameters
+    ----------
+    t : float or array_like, shape (N,)
+        Times, s.
+    I, I3 : float
+        Transverse and axial moments of inertia, kg m^2.
+    magnitude : float
+        Torque magnitude ``m``, N m (Romano's ``U = m / I``).
+    phase : float
+        Torque direction at ``t = 0`` in the body 1-2 plane, rad from ``sigma_1``.
+    omega0 : array_like, shape (3,)
+        Initial body rate ``[p0, q0, r0]``, rad/s.
+    R0 : array_like, shape (3, 3), optional
+        Initial attitude ``R_NB(0)``, body to inertial.
+
+    Returns
+    -------
+    omega : ndarray, shape (N, 3)
+        Body rate, rad/s (Eq. 47, generalised to any phase).
+    R_NB : ndarray, shape (N, 3, 3)
+        Attitude, body to inertial (Eq. 48 transposed).
+    """
+    tt, scalar = _times(t)
+    I, I3 = _inertia(I, I3)
+    m = float(magnitude)
+    phase = float(phase)
+    p0, q0, r0 = _omega0(omega0)
+    R0 = _rot0(R0)
+    U = m / I  # Romano Eq. 55: U = m / I
+    # With rate = -omega_e, M_B = rot_z(-f) m [cos phase, sin phase, 0] (Eq. 53 with
+    # a phase), so S m = R_SB B m = m [cos phase, sin phase, 0] is constant (Eq. 54).
+    u1, u2 = U * np.cos(phase), U * np.sin(phase)
+    # Romano Eq. 55: S omega_SN = [p0 + U1 t, q0 + U2 t, I3/I r0]. Corollary 2 with an
+    # arbitrary constant torque direction is inside sphere_attitude (it replaces
+    # the fixed R_SK of Eq. 49, which is the case phase = 0).
+    omega_s0 = np.array([p0, q0, I3 / I * r0])
+    R_NS = _sphere(tt, omega_s0, np.array([u1, u2, 0.0]), R0)
+    # Romano Eq. 50-52: f = omega_e t, omega_e = (I - I3)/I r0 (double-double)
+    omega_e = _dd_mul(_spin_ratio(I, I3), _dd(r0))
+    f_red = _reduce_2pi(*_dd_mul(omega_e, (tt, np.zeros_like(tt))))
+    pbar = p0 + u1 * tt
+    qbar = q0 + u2 * tt
+    # Romano Eq. 47: r = r0
+    omega, R = _body_from_sphere(f_red, pbar, qbar, np.full_like(tt, r0), R_NS)
+    return _out(omega, R, scalar)
+
+
+def theorem4(
+    t: ArrayLike,
+    I: float,
+    I3: float,
+    M1: float,
+    M2: float,
+    omega0: ArrayLike,
+    R0: ArrayLike | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Romano's Theorem 4: body-fixed transverse torque with ``r0 = 0``.
+
+    With ``r(0) = 0`` and no axial torque, ``r`` stays 0, ``omega_e = 0`` and B
+    stays aligned with the virtual sphere S (Romano, proof of Theorem 4): the
+    body moves as a sphere of inertia ``I``.
+
+    Parameters
+    ----------
+    t : float or array_like, shape (N,)
+        Times, s.
+    I, I3 : float
+        Transverse and axial moments of inertia, kg m^2.
+    M1, M2 : float
+        Body-fixed torque components along ``sigma_1``, ``sigma_2``, N m.
+        (Romano takes the torque along ``sigma_1`` without loss of generality; any
+        transverse direction is accepted here.)
+    omega0 : array_like, shape (3,)
+        Initial body rate ``[p0, q0, r0]``, rad/s, with ``r0 == 0`` exactly.
+    R0 : array_like, shape (3, 3), optional
+        Initial attitude ``R_NB(0)``, body to inertial.
+
+    Returns
+    -------
+    omega : ndarray, shape (N, 3)
+        ``[p0 + M1/I t, q0 + M2/I t, 0]``, rad/s (Eq. 56).
+    R_NB : ndarray, shape (N, 3, 3)
+        Attitude, body to inertial (Eq. 57 transposed: ``R_NB = R_NS``).
+
+    Raises
+    ------
+    ValueError
+        If ``r0 != 0`` (and ``I != I3``): the transverse torque would then turn in
+        the sphere frame and no theorem of Romano's applies.
+    """
+    tt, scalar = _times(t)
+    I, I3 = _inertia(I, I3)
+    M1 = float(M1)
+    M2 = float(M2)
+    w0 = _omega0(omega0)
+    if w0[2] != 0.0 and I != I3:
+        raise ValueError(
+            f"Theorem 4 needs r0 = 0 exactly (got r0 = {w0[2]!r} rad/s); with r0 != 0 a "
+            "body-fixed transverse torque on an axisymmetric body matches none of "
+            "Romano's Theorems 2-5"
+        )
+    R0 = _rot0(R0)
+    # Romano Eq. 56: omega = [p0 + U t, q0, 0] (torque along sigma_1); any transverse
+    # direction: omega = omega0 + [M1, M2, 0]/I t (Euler Eq. 3 with r = 0).
+    w_dot = np.array([M1 / I, M2 / I, 0.0])
+    omega = w0[None, :] + w_dot[None, :] * tt[:, None]
+    # Romano Eq. 57: R_BN = R_SN; Eq. 32 with r0 = 0: S omega_SN(0) = omega0
+    R = _sphere(tt, w0, w_dot, R0)
+    return _out(omega, R, scalar)
+
+
+def theorem5(
+    t: ArrayLike,
+    I: float,
+    I3: float,
+    omega0: ArrayLike,
+    R0: ArrayLike | None = None,
+) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Romano's Theorem 5: torque-free axisymmetric body (regular precession).
+
+    Closed form with cos/sin only: ``R_NB(t) = R0 rot(a, |wbar| t) rot_z(f(t))`` with
+    ``wbar = [p0, q0, I3/I r0]`` (Eq. 32), ``a = wbar/|wbar|`` (Eq. 64) and
+    ``f = (I - I3)/I r0 t`` (Eq. 60).
+
+    Parameters
+    ----------
+    t : float or array_like, shape (N,)
+        Times, s (any real value).
+    I, I3 : float
+        Transverse and axial moments of inertia, kg m^2.
+    omega0 : array_like, shape (3,)
+        Initial body rate ``[p0, q0, r0]``, rad/s.
+    R0 : array_like, shape (3, 3), optional
+        Initial attitude ``R_NB(0)``, body to inertial.
+
+    Returns
+    -------
+    omega : ndarray, shape (N, 3)
+        Body rate, rad/s (Eq. 58).
+    R_NB : ndarray, shape (N, 3, 3)
+        Attitude, body to inertial (Eq. 59 transposed).
+    """
+    tt, scalar = _times(t)
+    I, I3 = _inertia(I, I3)
+    p0, q0, r0 = _omega0(omega0)
+    R0 = _rot0(R0)
+    zero = np.zeros_like(tt)
+    # Romano Eq. 32: S omega_SN(0) = [p0, q0, I3/I r0], constant (Eq. 61: h = h0)
+    rbar = _dd_div(_two_prod(I3, r0), _dd(I))
+    wbar = np.array([p0, q0, rbar[0]])
+    # Romano Eq. 63: phi = |S omega_SN(0)| t, |.| in double-double
+    n2 = _dd_add(_dd_add(_two_prod(p0, p0), _two_prod(q0, q0)), _dd_mul(rbar, rbar))
+    nrm = _dd_sqrt(n2)
+    if nrm[0] > 0.0:
+        a = wbar / nrm[0]  # Romano Eq. 64
+        phi = _reduce_2pi(*_dd_mul(nrm, (tt, zero)))
+        # Romano Eq. 62 (R_SN = rot(a, -phi) R_SN(0)) transposed:
+        # R_NS(t) = R_NS(0) rot(a, phi), with R_NS(0) = R_NB(0) = R0 (Assumptions 1)
+        R_NS = R0 @ axis_angle_dcm(a, phi)
+    else:
+        R_NS = np.broadcast_to(R0, tt.shape + (3, 3))
+    # Romano Eq. 58 / 60: omega_e = (I - I3)/I r0, f = omega_e t (double-double)
+    omega_e = _dd_mul(_spin_ratio(I, I3), _dd(r0))
+    f_red = _reduce_2pi(*_dd_mul(omega_e, (tt, zero)))
+    omega, R = _body_from_sphere(f_red, p0, q0, np.full_like(tt, r0), R_NS)
+    return _out(omega, R, scalar)
+
+
+# ---------------------------------------------------------------------------
+# which theorem applies
+# ---------------------------------------------------------------------------
+
+
+def _diagnose(inertia, torque_body, torque_rotating, omega0, rtol):
+    In = np.asarray(inertia, dtype=float)
+    if In.shape != (3,) or not np.all(np.isfinite(In)) or np.any(In <= 0):
+        raise ValueError(f"inertia must be 3 finite positive moments (kg m^2), got {inertia!r}")
+    w0 = _omega0(omega0)
+    if torque_body is not None and torque_rotating is not None:
+        raise ValueError("give either torque_body or torque_rotating, not both")
+    if not rtol >= 0:
+        raise ValueError(f"rtol must be >= 0, got {rtol!r}")
+    I1, I2, I3 = In
+
+    def close(a, b):
+        return abs(a - b) <= rtol * max(abs(a), abs(b))
+
+    M = None
+    if torque_body is not None:
+        M = np.asarray(torque_body, dtype=float)
+        if M.shape != (3,) or not np.all(np.isfinite(M)):
+            raise ValueError(f"torque_body must be 3 finite numbers (N m), got {torque_body!r}")
+    rot = None
+    if torque_rotating is not None:
+        rot = tuple(float(v) for v in torque_rotating)
+        if len(rot) != 3 or not all(np.isfinite(rot)):
+            raise ValueError(
+                f"torque_rotating must be (magnitude, rate, phase), got {torque_rotating!r}"
+            )
+    free = (M is None or not np.any(M)) and (rot is None or rot[0] == 0.0)
+
+    if close(I1, I2) and close(I1, I3) and close(I2, I3):
+        if free or M is not None:
+            return "sphere", (
+                "spherical body (I1 = I2 = I3): Romano's Theorem 1 / Corollary 2 "
+                "(rigidspin.analytic.spherical) applies"
+            )
+        if rot is not None and rot[1] == 0.0:
+            return "sphere", (
+                "spherical body with a non-rotating (rate 0) transverse torque: a constant "
+                "body torque, Romano's Theorem 1 / Corollary 2 applies"
+            )
+        return None, (
+            f"spherical body with a torque turning in the body at rate {rot[1]!r} rad/s: "
+            "the body rate is not linear in time and none of Romano's theorems applies"
+        )
+    if not close(I1, I2):
+        other = ""
+        if close(I2, I3):
+            other = " (it is symmetric about axis 1: relabel the axes so the symmetry axis is 3)"
+        elif close(I1, I3):
+            other = " (it is symmetric about axis 2: relabel the axes so the symmetry axis is 3)"
+        return None, (
+            f"I1 = {I1!r} and I2 = {I2!r} differ (relative tolerance {rtol:g}): Romano's "
+            f"Theorems 2-5 need an axisymmetric body with I1 = I2{other}"
+        )
+    shape = "oblate" if I3 > I1 else "prolate"
+    if free:
+        return "theorem5", f"torque-free axisymmetric ({shape}) body: Romano's Theorem 5 applies"
+    p0, q0, r0 = w0
+    if M is not None:
+        nM = float(np.linalg.norm(M))
+        transverse = float(np.hypot(M[0], M[1]))
+        if transverse <= rtol * nM:
+            return "theorem2", (
+                f"axisymmetric ({shape}) body with a body-fixed torque along the symmetry "
+                "axis: Romano's Theorem 2 applies (any initial rate)"
+            )
+        if abs(M[2]) <= rtol * nM:
+            if r0 == 0.0:
+                return "theorem4", (
+                    f"axisymmetric ({shape}) body with a body-fixed transverse torque and "
+                    "r0 = 0: Romano's Theorem 4 applies"
+                )
+            return None, (
+                f"axisymmetric ({shape}) body with a body-fixed transverse torque and "
+                f"r0 = {r0!r} rad/s != 0 matches none of Romano's Theorems 2-5 (Theorem 4 "
+                "needs r0 = 0 exactly)"
+            )
+        return None, (
+            f"axisymmetric ({shape}) body with a general body-fixed torque (both axial and "
+            f"transverse parts) and r0 = {r0!r} rad/s matches none of Romano's Theorems 2-5"
+            + (
+                ""
+                if r0 != 0.0
+                else " (Theorem 2 needs the torque along axis 3, Theorem 4 a transverse torque)"
+            )
+        )
+    # rotating transverse torque
+    m, rate, _ = rot
+    I = 0.5 * (I1 + I2)
+    rate3 = (I3 - I) / I * r0
+    scale = abs(I3 - I) / I * float(np.linalg.norm(w0))
+    if abs(rate - rate3) <= rtol * scale:
+        return "theorem3", (
+            f"axisymmetric ({shape}) body with a transverse torque turning at "
+            "(I3 - I)/I r0: Romano's Theorem 3 applies"
+        )
+    return None, (
+        f"axisymmetric ({shape}) body with a transverse torque turning at {rate!r} rad/s "
+        f"matches none of Romano's Theorems 2-5: Theorem 3 needs the rate "
+        f"(I3 - I)/I r0 = {rate3!r} rad/s"
+    )
+
+
+def classify(
+    inertia: ArrayLike,
+    torque_body: ArrayLike | None,
+    torque_rotating: tuple[float, float, float] | None,
+    omega0: ArrayLike,
+    rtol: float = 1e-12,
+) -> str | None:
+    """Which of Romano's closed forms applies to a case, if any.
+
+    Parameters
+    ----------
+    inertia : array_like, shape (3,)
+        Principal moments ``I1, I2, I3``, kg m^2 (symmetry axis must be axis 3).
+    torque_body : array_like, shape (3,), or None
+        Constant body-fixed torque, N m.
+    torque_rotating : (magnitude, rate, phase) or None
+        Transverse torque ``magnitude [cos(rate t + phase), sin(rate t + phase), 0]``
+        (N m, rad/s, rad).
+    omega0 : array_like, shape (3,)
+        Initial body rate, rad/s.
+    rtol : float
+        Relative tolerance of the equalities tested: ``I1 = I2`` (and ``= I3``),
+        a vanishing transverse or axial torque component relative to ``|M|``, and
+        Theorem 3's rate relative to ``|I3 - I|/I |omega0|``. Theorem 4's
+        ``r0 = 0`` is tested exactly. A near match within ``rtol`` makes an error
+        of that relative order when the theorem is then used.
+
+    Returns
+    -------
+    str or None
+        ``"theorem2"`` .. ``"theorem5"``, ``"sphere"`` (``I1 = I2 = I3``: the
+        spherical module's case), or None when none applies (see :func:`why_not`).
+    """
+    return _diagnose(inertia, torque_body, torque_rotating, omega0, rtol)[0]
+
+
+def why_not(
+    inertia: ArrayLike,
+    torque_body: ArrayLike | None,
+    torque_rotating: tuple[float, float, float] | None,
+    omega0: ArrayLike,
+    rtol: float = 1e-12,
+) -> str:
+    """Human explanation of :func:`classify`'s answer (same arguments).
+
+    Says which theorem applies and why, or why none of Romano's Theorems 2-5
+    matches the case.
+    """
+    return _diagnose(inertia, torque_body, torque_rotating, omega0, rtol)[1]
