@@ -1,0 +1,516 @@
+"""Tsiotras & Longuski (1996): angular velocity of a spinning asymmetric body.
+
+Closed forms for omega(t) of a rigid body under a constant body-fixed torque
+``M = (M1, M2, M3)`` about its principal axes, spinning about axis 3:
+
+:func:`zero_order`
+    T&L Eq. 6 (with the sign of Eq. 4 corrected, papers README erratum 4):
+    the exact solution of the *spin-up model* (Euler's equations with the
+    gyroscopic term of Eq. 1c dropped, ``omega_3' = M3/I3``, T&L Eq. 3/28);
+    exact for the full equations when ``I1 = I2``. Spin-up and spin-down, any
+    sign of omega_3, and ``M3 = 0`` (the limit of Eq. 6).
+:func:`first_order`
+    T&L Sec. 3.3, Eqs. 10-23: first-order correction of omega_3 (Eq. 10) and
+    the frequency-shifted Fresnel form of Omega from the secular phase (Eq. 23).
+:func:`first_order_simplified`
+    T&L Sec. 3.4: the constant shift alpha_0 and Eq. 25.
+:func:`zero_order_error_bound`
+    T&L Lemma 4.1, Theorem 4.1, Corollary 4.1: an a-priori bound on
+    ``||omega_exact(t) - omega_zero(t)||_2``.
+:func:`first_order_error_estimate`
+    An *estimate* (not a bound) of the first-order error.
+:func:`validity_warnings`
+    The paper's assumptions checked on the data, as sentences.
+
+Conventions: ``omega`` is the body rate in body components, rad/s; time-first
+arrays, ``t`` (N,) in, ``omega`` (N, 3) out; a scalar ``t`` gives shape (3,).
+The initial state is at ``t = 0``.
+
+Symbols (T&L Eqs. 5a-5c, with erratum 4 of the papers README):
+``tau = omega_3^0(t) = omega_3(0) + (M3/I3) t`` (Eq. 3),
+``k1 = (I3-I2)/I1``, ``k2 = (I3-I1)/I2``, ``k = sqrt(k1 k2)``,
+``rho = k I3/M3``, ``Omega = omega_1 sqrt(k2) + i omega_2 sqrt(k1)``,
+``F = (M1/I1)(I3/M3) sqrt(k2) + i (M2/I2)(I3/M3) sqrt(k1)``, and
+``Omega' - i rho tau Omega = F`` (prime: d/dtau).
+When axis 3 is the axis of *least* inertia (k1, k2 < 0) the same forms hold
+with ``sqrt(|k1|), sqrt(|k2|)`` and ``rho = -k I3/M3`` (derived here, not in
+the paper). ``k1 k2 < 0`` (spin about the intermediate axis) has no Fresnel
+solution and raises ``ValueError``.
+
+References
+----------
+P. Tsiotras, J. M. Longuski, "Analytic solution of Euler's equations of motion
+for an asymmetric rigid body", ASME J. Appl. Mech. 63(1):149-155, 1996.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from rigidspin.special.expint import ei
+from rigidspin.special.fresnel import exp_i_pi_half_sq, fresnel_e, fresnel_tail
+
+__all__ = [
+    "SpinupParameters",
+    "spinup_parameters",
+    "zero_order",
+    "first_order",
+    "first_order_simplified",
+    "zero_order_error_bound",
+    "first_order_error_estimate",
+    "validity_warnings",
+    "FRESNEL_E_MAX",
+]
+
+#: An upper bound of ``sup_x |E(x)|`` over real x (the Cornu spiral's largest
+#: radius is 0.97438... at x = 1.2171...; checked against mpmath in the tests).
+FRESNEL_E_MAX = 0.975
+
+
+class SpinupParameters(NamedTuple):
+    """Constants of the spin-up solution (T&L Eqs. 5, 9; Sec. 2).
+
+    Attributes
+    ----------
+    k1, k2 : float
+        ``(I3-I2)/I1`` and ``(I3-I1)/I2`` (T&L Eq. 5c), dimensionless.
+    k : float
+        ``sqrt(k1 k2)`` (Eq. 5c), dimensionless, > 0.
+    sk : float
+        ``+1`` when axis 3 has the largest inertia (k1, k2 > 0), ``-1`` when it
+        has the least (k1, k2 < 0).
+    rho : float
+        ``sk k I3/M3`` (Eq. 5c), s^2/rad^2... i.e. 1/(rad/s)^2 (inf if M3 = 0).
+    nu : float
+        ``sk k M3/I3 = k^2/rho``, rad/s^2: rate of the chirp in time.
+    G : complex
+        ``dOmega/dt`` forcing ``sqrt(|k2|) M1/I1 + i sqrt(|k1|) M2/I2``, rad/s^2.
+    F : complex
+        ``G I3/M3`` (Eq. 5b), rad/s (nan if M3 = 0).
+    Omega_init : complex
+        ``Omega(tau_0)`` at t = 0 (Eq. 5a), rad/s.
+    tau0 : float
+        ``omega_3(0)``, rad/s.
+    dtau_dt : float
+        ``M3/I3``, rad/s^2.
+    epsilon : float
+        ``(I1-I2)/(2 M3 k)`` (Eq. 9), s/(kg m^2)... per (rad/s)^2 units of
+        Omega^2 (nan if M3 = 0).
+    e : float
+        Asymmetry ``(I1-I2)/I3`` (Sec. 3.2), dimensionless.
+    rho0 : float
+        Angular momentum bias ``sqrt(M1^2+M2^2)/(I3 omega_3(0)^2)`` (Sec. 2), rad
+        (inf if omega_3(0) = 0).
+    sqrt_k1, sqrt_k2 : float
+        ``sqrt(|k1|)``, ``sqrt(|k2|)``; ``omega_1 = Re(Omega)/sqrt_k2``,
+        ``omega_2 = Im(Omega)/sqrt_k1``.
+    """
+
+    k1: float
+    k2: float
+    k: float
+    sk: float
+    rho: float
+    nu: float
+    G: complex
+    F: complex
+    Omega_init: complex
+    tau0: float
+    dtau_dt: float
+    epsilon: float
+    e: float
+    rho0: float
+    sqrt_k1: float
+    sqrt_k2: float
+
+
+def _as_inputs(inertia, torque, omega0):
+    I = np.asarray(inertia, dtype=float).reshape(-1)
+    M = np.asarray(torque, dtype=float).reshape(-1)
+    w0 = np.asarray(omega0, dtype=float).reshape(-1)
+    if I.size != 3 or M.size != 3 or w0.size != 3:
+        raise ValueError(
+            f"inertia, torque and omega0 must each have 3 components; got "
+            f"{I.size}, {M.size}, {w0.size}"
+        )
+    if not (np.all(np.isfinite(I)) and np.all(np.isfinite(M)) and np.all(np.isfinite(w0))):
+        raise ValueError("inertia, torque and omega0 must be finite")
+    if np.any(I <= 0):
+        raise ValueError(f"principal moments of inertia must be > 0, got {I.tolist()}")
+    return I, M, w0
+
+
+def spinup_parameters(inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike) -> SpinupParameters:
+    """The constants of T&L Eqs. 5a-5c and 9 for one case.
+
+    Parameters
+    ----------
+    inertia : array_like, shape (3,)
+        Principal moments ``I1, I2, I3``, kg m^2; axis 3 is the spin axis.
+    torque : array_like, shape (3,)
+        Constant body-fixed torque ``M1, M2, M3``, N m.
+    omega0 : array_like, shape (3,)
+        ``omega(0)`` in body components, rad/s.
+
+    Returns
+    -------
+    SpinupParameters
+
+    Raises
+    ------
+    ValueError
+        If ``k1 k2 <= 0`` (axis 3 is the intermediate axis, or ``I3`` equals
+        ``I1`` or ``I2``): there is no Fresnel solution; use
+        ``rigidspin.numerical.propagate`` (or, for ``I1 = I2 = I3``,
+        ``rigidspin.analytic.spherical``).
+    """
+    I, M, w0 = _as_inputs(inertia, torque, omega0)
+    I1, I2, I3 = I
+    M1, M2, M3 = M
+    # T&L Eq. 5c
+    k1 = (I3 - I2) / I1
+    k2 = (I3 - I1) / I2
+    if not k1 * k2 > 0:
+        raise ValueError(
+            f"the spin-up solution needs axis 3 to be the axis of largest (or least) "
+            f"inertia with I3 != I1, I2; got I = ({I1:g}, {I2:g}, {I3:g}) kg m^2, "
+            f"k1 = {k1:g}, k2 = {k2:g}. Use rigidspin.numerical.propagate instead"
+            + (" (or rigidspin.analytic.spherical for a sphere)." if k1 == 0 and k2 == 0 else ".")
+        )
+    sk = 1.0 if k1 > 0 else -1.0
+    a1, a2 = np.sqrt(abs(k1)), np.sqrt(abs(k2))
+    k = a1 * a2
+    # T&L Eq. 5a
+    Om0 = complex(w0[0] * a2, w0[1] * a1)
+    G = complex(a2 * M1 / I1, a1 * M2 / I2)
+    dtau = M3 / I3
+    nu = sk * k * dtau
+    if M3 != 0:
+        rho = sk * k * I3 / M3  # T&L Eq. 5c
+        F = G * I3 / M3  # T&L Eq. 5b
+        epsilon = (I1 - I2) / (2.0 * M3 * k)  # T&L Eq. 9
+    else:
+        rho, F, epsilon = np.inf, complex(np.nan, np.nan), np.nan
+    e = (I1 - I2) / I3  # T&L Sec. 3.2
+    rho0 = np.hypot(M1, M2) / (I3 * w0[2] ** 2) if w0[2] != 0 else np.inf  # T&L Sec. 2
+    return SpinupParameters(
+        float(k1), float(k2), float(k), sk, float(rho), float(nu), G, F, Om0,
+        float(w0[2]), float(dtau), float(epsilon), float(e), float(rho0), float(a1), float(a2),
+    )
+
+
+def _time(t):
+    t_arr = np.asarray(t, dtype=float)
+    scalar = t_arr.ndim == 0
+    t1 = np.atleast_1d(t_arr)
+    if t1.ndim != 1:
+        raise ValueError(f"t must be a scalar or a 1-D array, got shape {t_arr.shape}")
+    if not np.all(np.isfinite(t1)):
+        raise ValueError("t must be finite")
+    if t1.size and t1.min() < 0:
+        raise ValueError(f"t must be >= 0 (initial state at t = 0), got min(t) = {t1.min():g} s")
+    return t1, scalar
+
+
+def _fresnel_diff(x, x0):
+    """``E(x) - E(x0)`` without cancellation when x and x0 share a sign (tail form)."""
+    x = np.asarray(x, dtype=float)
+    x0 = np.broadcast_to(np.asarray(x0, dtype=float), x.shape)
+    same = (np.sign(x) == np.sign(x0)) & (x != 0)
+    return np.where(same, fresnel_tail(x) - fresnel_tail(x0), fresnel_e(x) - fresnel_e(x0))
+
+
+def _conj_if(z, flag):
+    return np.conj(z) if flag else z
+
+
+def _chirp_solution(tau, tau0, rho, F, Om_init, phase0=0.0):
+    """Solution of ``Omega' - i rho tau Omega = F`` from ``Omega(tau0) = Om_init``.
+
+    T&L Eq. 6 (erratum 4): ``Omega = e^{i rho tau^2/2} [Omega(tau0) e^{-i rho tau0^2/2}
+    + F int_{tau0}^{tau} e^{-i rho u^2/2} du]``, with
+    ``int = sqrt(pi/|rho|) [E(x) - E(x0)]`` (conjugated if rho < 0), ``x = tau sqrt(|rho|/pi)``.
+    ``phase0`` (rad) multiplies the homogeneous part by ``e^{i phase0}``.
+    For rho < 0 the conjugate equation has ``|rho|`` (conj(Omega)' - i|rho| tau conj(Omega)
+    = conj(F)), which is how spin-down is "treated similarly" (T&L Sec. 3.1).
+    """
+    neg = rho < 0
+    r = abs(rho)
+    q = np.sqrt(r / np.pi)
+    x = tau * q
+    x0 = tau0 * q
+    Fh = _conj_if(F, neg)
+    Oh = _conj_if(Om_init * np.exp(1j * phase0), neg)
+    # e^{i |rho| tau^2/2} = conj(exp(-i pi x^2/2)), exact phase reduction in the helper
+    ph = np.conj(exp_i_pi_half_sq(x))
+    ph0 = exp_i_pi_half_sq(x0)
+    # T&L Eq. 6
+    Omh = ph * (Oh * ph0 + (Fh / q) * _fresnel_diff(x, x0))
+    return _conj_if(Omh, neg)
+
+
+def _omega_out(Om, w3, p, scalar):
+    out = np.stack([Om.real / p.sqrt_k2, Om.imag / p.sqrt_k1, w3], axis=-1)
+    return out[0] if scalar else out
+
+
+def zero_order(
+    t: ArrayLike, inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike
+) -> NDArray[np.float64]:
+    """Zero-order angular velocity, T&L Eqs. 3 and 6.
+
+    Exact solution of the spin-up model (Euler's equations with
+    ``d omega_3/dt = M3/I3``); exact for the full Euler equations when
+    ``I1 = I2``. Valid for spin-up (``sgn M3 = sgn omega_3(0)``), spin-down
+    (``rho < 0`` in the paper's terms, including omega_3 passing through zero)
+    and ``M3 = 0`` (then ``Omega(t) = e^{i nu t} Omega(0) + G (e^{i nu t}-1)/(i nu)``,
+    the limit of Eq. 6, with ``nu = k omega_3(0)``).
+
+    Parameters
+    ----------
+    t : float or array_like, shape (N,)
+        Times, s, ``>= 0``.
+    inertia : array_like, shape (3,)
+        ``I1, I2, I3``, kg m^2 (axis 3 the spin axis, largest or least inertia).
+    torque : array_like, shape (3,)
+        Constant body-fixed torque ``M1, M2, M3``, N m.
+    omega0 : array_like, shape (3,)
+        ``omega(0)``, body components, rad/s.
+
+    Returns
+    -------
+    omega : ndarray, shape (N, 3) (or (3,) for scalar t)
+        Body rate, body components, rad/s.
+
+    Raises
+    ------
+    ValueError
+        See :func:`spinup_parameters`; negative or non-finite t.
+    """
+    t1, scalar = _time(t)
+    p = spinup_parameters(inertia, torque, omega0)
+    dtau_t = p.dtau_dt * t1
+    tau = p.tau0 + dtau_t  # T&L Eq. 3: omega_3^0(t) = (M3/I3) t + omega_3(0)
+    if p.dtau_dt == 0.0:
+        # M3 = 0: dOmega/dt = G + i nu0 Omega, nu0 = sk k omega_3(0) constant.
+        nu0 = p.sk * p.k * p.tau0
+        e = np.exp(1j * nu0 * t1)
+        # (e^{i nu0 t} - 1)/(i nu0) = t e^{i nu0 t/2} sinc(nu0 t/(2 pi)), finite at nu0 = 0
+        Om = e * p.Omega_init + p.G * t1 * np.exp(0.5j * nu0 * t1) * np.sinc(nu0 * t1 / (2 * np.pi))
+    else:
+        Om = _chirp_solution(tau, p.tau0, p.rho, p.F, p.Omega_init)
+    return _omega_out(Om, tau, p, scalar)
+
+
+# ----------------------------------------------------------------------------
+# First order (T&L Sec. 3.3-3.4)
+# ----------------------------------------------------------------------------
+
+
+class _Canon(NamedTuple):
+    """Canonical form: tau > 0, rho > 0 (see :func:`_canonical`)."""
+
+    tau: NDArray  # |tau|, rad/s
+    tau0: float
+    rho: float
+    F: complex
+    Om: complex  # Omega(tau0)
+    eps: float
+    s3: float  # sgn(omega_3(0))
+    neg: bool  # rho < 0: conjugated
+
+
+def _canonical(t1, p: SpinupParameters, name: str) -> _Canon:
+    """Map the case to ``tau > 0, rho > 0`` (derived here; T&L Sec. 3.1 "similarly").
+
+    With ``tau = s3 tau'`` (``s3 = sgn tau0``), ``d/dtau' = s3 d/dtau``, Eq. 11 becomes
+    ``dOmega/dtau' = s3 F + i rho (s3 omega_3) Omega``; if ``rho < 0`` its conjugate is
+    ``dconj(Omega)/dtau' = conj(s3 F) + i |rho| (s3 omega_3) conj(Omega)``. From Eq. 9,
+    ``s3 omega_3 = tau' + eps sgn(rho) Im int_{tau0'}^{tau'} Omega''^2 du'``, so the
+    canonical problem has ``F'' = conj^[rho<0](s3 F)``, ``rho'' = |rho|``,
+    ``eps'' = sgn(rho) eps`` and ``omega_3 = s3 omega_3''``.
+    """
+    if p.dtau_dt == 0.0:
+        raise ValueError(
+            "first-order solutions (T&L Sec. 3.3-3.4) divide by M3 (rho = k I3/M3); with "
+            "M3 = 0 use zero_order (the exact linear solution of the spin-up model) or "
+            "rigidspin.numerical.propagate."
+        )
+    if p.tau0 == 0.0:
+        raise ValueError(
+            f"{name}: the first-order terms divide by tau0 = omega_3(0), which is 0; use "
+            "zero_order or rigidspin.numerical.propagate."
+        )
+    tau = p.tau0 + p.dtau_dt * t1
+    tmax = t1.max() if t1.size else 0.0
+    tau_end = p.tau0 + p.dtau_dt * tmax
+    if np.sign(tau_end) != np.sign(p.tau0):
+        t_zero = -p.tau0 / p.dtau_dt
+        raise ValueError(
+            f"{name}: omega_3^0 = {p.tau0:g} + ({p.dtau_dt:g}) t reaches 0 at t = {t_zero:g} s "
+            f"<= max(t) = {tmax:g} s; the first-order terms (1/tau, ln tau, Ei) are undefined "
+            "there. Use zero_order (exact for the spin-up model through omega_3 = 0) or "
+            "rigidspin.numerical.propagate."
+        )
+    s3 = float(np.sign(p.tau0))
+    neg = p.rho < 0
+    return _Canon(
+        tau=s3 * tau,
+        tau0=abs(p.tau0),
+        rho=abs(p.rho),
+        F=complex(_conj_if(s3 * p.F, neg)),
+        Om=complex(_conj_if(p.Omega_init, neg)),
+        eps=p.epsilon * (-1.0 if neg else 1.0),
+        s3=s3,
+        neg=neg,
+    )
+
+
+class _FirstOrderTerms(NamedTuple):
+    r0: complex
+    r1: complex
+    r2: complex
+    b1: float
+    b3: float
+    b0: float
+    b2: float
+    alpha0: float
+    B0: complex
+
+
+def _h0(c: _Canon, tau):
+    """``h_0 = int_{tau0}^{tau} exp(i rho u^2) du`` (T&L Sec. 3.3), canonical."""
+    q2 = np.sqrt(2 * c.rho / np.pi)
+    return np.conj(_fresnel_diff(tau * q2, c.tau0 * q2)) / q2
+
+
+def _h2(c: _Canon, tau):
+    """``h_2 = int_{tau0}^{tau} exp(i rho u^2/2)/u du = [Ei(rho tau0^2/2) - Ei(rho tau^2/2)]/2``."""
+    return 0.5 * (ei(0.5 * c.rho * c.tau0**2) - ei(0.5 * c.rho * tau**2))
+
+
+def _terms(c: _Canon) -> _FirstOrderTerms:
+    rho, tau0, F, eps = c.rho, c.tau0, c.F, c.eps
+    q = np.sqrt(rho / np.pi)
+    q2 = np.sqrt(2 * rho / np.pi)
+    x0 = tau0 * q
+    x20 = tau0 * q2
+    P0 = complex(exp_i_pi_half_sq(x0))  # exp(-i rho tau0^2/2)
+    # Omega_0 = Omega(tau0) exp(-i rho tau0^2/2) (T&L Eq. 6);
+    # C = Omega_0 - i F/(rho tau0) exp(-i rho tau0^2/2)  (bracket of r0, r2)
+    C = P0 * (c.Om - 1j * F / (rho * tau0))
+    r0 = C * C  # T&L Sec. 3.3, r_0
+    r1 = -(F * F) / rho**2  # r_1
+    r2 = 2j * F * C / rho  # r_2
+    tail20 = complex(fresnel_tail(x20))
+    tail0 = complex(fresnel_tail(x0))
+    # T&L Eq. 20: A_0^0 = -i/(2 rho) exp(i rho tau0^2),
+    # A_0^1 = sqrt(pi/2rho) [(1+i)/2 - conj E(tau0 sqrt(2rho/pi))] = -conj(tail)/q2  (tau0 > 0)
+    A00 = -0.5j * np.conj(complex(exp_i_pi_half_sq(x20))) / rho
+    A01 = -np.conj(tail20) / q2
+    # T&L Eq. 21: A_1^0 = ln(tau0) - 1, A_1^1 = 1/tau0
+    A10 = np.log(tau0) - 1.0
+    A11 = 1.0 / tau0
+    # T&L Sec. 3.3: A_2^0 = -sqrt(pi/rho) [(1+i)/2 - conj E(tau0 sqrt(rho/pi))] = conj(tail)/q,
+    # A_2^1 = Ei(rho tau0^2/2)/2
+    A20 = np.conj(tail0) / q
+    A21 = 0.5 * complex(ei(0.5 * rho * tau0**2))
+    # T&L Eq. 22 coefficients and Eq. 23's b_3
+    b0 = eps * (r0 * A00 + r1 * A10 + r2 * A20).imag
+    b1 = eps * (r0 * A01 + r1 * A11 + r2 * A21).imag
+    b2 = -eps * r1.imag
+    b3 = eps * (r0 * A00 - r1 + r2 * A20).imag
+    # T&L Sec. 3.4: B_0 = Omega_0^0 + F sqrt(pi/rho) sgn(tau0) [(1-i)/2 - E(sigma_0)]
+    B0 = P0 * c.Om - (F / q) * tail0
+    # alpha_0 = eps sqrt(pi/2rho) sgn(tau0) Im{B_0^2 [(1+i)/2 - conj E(tau0 sqrt(2rho/pi))]}
+    alpha0 = eps * (B0 * B0 * A01).imag
+    return _FirstOrderTerms(r0, r1, r2, float(b1), float(b3), float(b0), float(b2),
+                            float(alpha0), B0)
+
+
+def _first_order_omega3(c: _Canon, T: _FirstOrderTerms, tau):
+    """T&L Eq. 10 with the asymptotic [Omega^0]^2 = r0 e^{i rho tau^2} + r1/tau^2 + r2 e^{i rho tau^2/2}/tau."""
+    h0 = _h0(c, tau)
+    h1 = 1.0 / c.tau0 - 1.0 / tau  # h_1
+    h2 = _h2(c, tau)
+    return tau + c.eps * (T.r0 * h0 + T.r1 * h1 + T.r2 * h2).imag
+
+
+def _finish(c: _Canon, Omh, w3h, p, scalar):
+    Om = _conj_if(Omh, c.neg)
+    return _omega_out(Om, c.s3 * w3h, p, scalar)
+
+
+def first_order(
+    t: ArrayLike, inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike
+) -> NDArray[np.float64]:
+    """First-order angular velocity, T&L Sec. 3.3 (general theory, Eqs. 10-23).
+
+    ``omega_3`` is Eq. 10 with the asymptotic ``[Omega^0]^2`` (r_0, r_1, r_2 and
+    h_0, h_1, h_2 of Sec. 3.3). ``omega_1, omega_2`` come from Eq. 12 with the
+    secular phase of Eq. 23, ``int omega_3 = tau^2/2 - tau0^2/2 + b_3 + b_1 tau``:
+    ``Omega = Omega(tau0) e^{i rho (tau~^2 - tau~0^2)/2} e^{i rho (b_3 + b_1 tau0)}
+    + e^{i rho tau~^2/2} F sqrt(pi/rho) [E(sigma~) - E(sigma~0)]``, ``tau~ = tau + b_1``.
+    The factor ``e^{i rho (b_3 + b_1 tau0)}`` is the asymptotic phase offset of
+    Eq. 23 (Eq. 23 is not 0 at tau0); it makes the result at t = 0 differ
+    from omega(0) by ``|Omega(tau0)| |rho (b_3 + b_1 tau0)|`` (approx.), traded
+    for accuracy at large t. See :func:`first_order_simplified` for Eq. 25.
+
+    Spin-down and negative omega_3 use the canonical map of :func:`_canonical`.
+
+    Parameters
+    ----------
+    t : float or array_like, shape (N,)
+        Times, s, ``>= 0``.
+    inertia, torque, omega0 : array_like, shape (3,)
+        kg m^2, N m, rad/s (see :func:`zero_order`).
+
+    Returns
+    -------
+    omega : ndarray, shape (N, 3) (or (3,))
+        rad/s, body components.
+
+    Raises
+    ------
+    ValueError
+        ``M3 = 0``, ``omega_3(0) = 0``, or ``omega_3^0`` reaching 0 within
+        ``[0, max t]`` (the terms 1/tau, ln tau, Ei(rho tau^2/2) are undefined);
+        and the cases of :func:`spinup_parameters`.
+    """
+    t1, scalar = _time(t)
+    p = spinup_parameters(inertia, torque, omega0)
+    c = _canonical(t1, p, "first_order")
+    T = _terms(c)
+    w3h = _first_order_omega3(c, T, c.tau)
+    # T&L Eq. 23 in Eq. 12 -> shifted Fresnel form, tau~ = tau + b_1,
+    # gamma_0 = tau0^2 + b_1^2 - 2 b_3 (the homogeneous phase e^{i rho(b_3 + b_1 tau0)})
+    Omh = _chirp_solution(c.tau + T.b1, c.tau0 + T.b1, c.rho, c.F, c.Om,
+                          phase0=c.rho * (T.b3 + T.b1 * c.tau0))
+    return _finish(c, Omh, w3h, p, scalar)
+
+
+def first_order_simplified(
+    t: ArrayLike, inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike
+) -> NDArray[np.float64]:
+    """First-order angular velocity, T&L Sec. 3.4 (simplified, Eq. 25).
+
+    ``Omega^0 ~ B_0 e^{i rho tau^2/2}`` (the forced part replaced by its
+    asymptotic constant), ``omega_3 = tau + eps Im(B_0^2 h_0(tau))`` (Eq. 10 with
+    that Omega^0; it tends to the paper's ``tau + alpha_0`` and equals
+    ``omega_3(0)`` at t = 0), and Eq. 25 with ``tau~ = tau + alpha_0`` for
+    ``omega_1, omega_2`` (which reproduces omega_1(0), omega_2(0) exactly).
+    Intended for ``rho_0 << 1`` (T&L Sec. 3.4).
+
+    Parameters and returns as :func:`first_order`; same ``ValueError`` cases.
+    """
+    t1, scalar = _time(t)
+    p = spinup_parameters(inertia, torque, omega0)
+    c = _canonical(t1, p, "first_order_simplified")
+    T = _terms(c)
+    w3h = c.tau + c.eps * (T.B0 * T.B0 * _h0(c, c.tau)).imag
+    # T&L Eq. 25
+    Omh = _chirp_solution(c.tau + T.alpha0, c.tau0 + T.alpha0, c.rho, c.F, c.Om)
+    return _finish(c, Omh, w3h, p, scalar)
