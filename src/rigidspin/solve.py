@@ -133,7 +133,7 @@ def _pick(case: Case, method: str) -> tuple[Solver, str]:
         if r is None:
             return s, f"method {method} requested"
         why_not.append(r)
-    detail = "; ".join(why_not) if why_not else "no solver implements it"
+    detail = "; ".join(dict.fromkeys(why_not)) if why_not else "no solver implements it"
     raise MethodError(
         f"solve.method: '{method}' does not apply to this case ({detail}); "
         f"methods that apply: {', '.join(applicable_methods(case))}"
