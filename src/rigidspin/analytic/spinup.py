@@ -514,3 +514,248 @@ def first_order_simplified(
     # T&L Eq. 25
     Omh = _chirp_solution(c.tau + T.alpha0, c.tau0 + T.alpha0, c.rho, c.F, c.Om)
     return _finish(c, Omh, w3h, p, scalar)
+
+
+# ----------------------------------------------------------------------------
+# Error bound (T&L Sec. 4) and first-order estimate
+# ----------------------------------------------------------------------------
+
+
+def zero_order_error_bound(
+    t: ArrayLike,
+    inertia: ArrayLike,
+    torque: ArrayLike,
+    omega0: ArrayLike,
+    *,
+    printed: bool = False,
+) -> NDArray[np.float64]:
+    """A-priori bound on the zero-order error, T&L Lemma 4.1, Thm. 4.1, Cor. 4.1.
+
+    Bounds ``||omega_exact(t) - omega_zero(t)||_2`` (Euclidean norm of the
+    body-rate error vector, rad/s), where omega_exact solves the full Euler
+    equations (T&L Eq. 1 / 26) and omega_zero is :func:`zero_order`. For each
+    ``t_i`` the theorem is applied with horizon ``T = t_i`` (valid, and tighter
+    than one ``T = max t``).
+
+    Constants (T&L Lemma 4.1-4.2), with ``x = (I1 w1, I2 w2, I3 w3)`` the
+    angular momentum in body axes, ``a3 = (I1-I2)/(I1 I2)`` etc. (Eq. 27c):
+    ``B = ||M|| T + ||x(0)||``; ``M_g = |a3| B^2``; ``B_1`` bounds
+    ``|x_j^0|`` on [0, T] -- here from the closed form (``|Omega^0| <=
+    |Omega(0)| + min(|G| T, 2 E_max |F| sqrt(pi/|rho|))`` with ``E_max >= sup|E|``),
+    since the paper's ``max_t`` over samples would not be a bound;
+    ``B_0 = max(B, B_1)``; ``L = 3 max(|a1|, |a2|) B_0``; ``K = max(1/I_j)``.
+
+    Gronwall's lemma applied to Eq. 37, ``e(t) <= L int_0^t e + M_g t``, gives
+    ``e(t) <= (M_g/L)(e^{L t} - 1)`` (derived here: the solution of
+    ``u' = L u + M_g``, ``u(0) = 0``). The printed Eq. 38/39,
+    ``(M_g/L) e^{L t}``, is also a valid bound but looser by ``K M_g/L``
+    (and non-zero at t = 0); ``printed=True`` returns it.
+
+    Parameters
+    ----------
+    t : float or array_like, shape (N,)
+        Times, s, ``>= 0``.
+    inertia, torque, omega0 : array_like, shape (3,)
+        kg m^2, N m, rad/s.
+    printed : bool
+        Return the paper's printed ``K (M_g/L) e^{L t}`` instead.
+
+    Returns
+    -------
+    bound : ndarray, shape (N,) (or float for scalar t)
+        rad/s; ``inf`` where ``e^{L t}`` overflows (the bound is then useless,
+        which is typical: it grows like ``exp(L t)``).
+    """
+    t1, scalar = _time(t)
+    p = spinup_parameters(inertia, torque, omega0)
+    I, M, w0 = _as_inputs(inertia, torque, omega0)
+    I1, I2, I3 = I
+    # T&L Eq. 27c
+    a1 = (I2 - I3) / (I2 * I3)
+    a2 = (I3 - I1) / (I3 * I1)
+    a3 = (I1 - I2) / (I1 * I2)
+    x0 = I * w0  # Eq. 27a
+    # Lemma 4.1: ||x(t)|| <= ||u|| T + ||x(0)|| = B
+    B = np.linalg.norm(M) * t1 + np.linalg.norm(x0)
+    # Lemma 4.2: ||g(x)|| <= |a3| B^2 = M_g
+    Mg = abs(a3) * B**2
+    # B_1: bound of |x_j^0| on [0, T] from Eq. 6 (|int e^{-i rho u^2/2}| <= |tau - tau0|
+    # and <= 2 E_max sqrt(pi/|rho|))
+    forced = np.abs(p.G) * t1
+    if p.dtau_dt != 0.0 and np.abs(p.G) > 0:
+        forced = np.minimum(forced, 2 * FRESNEL_E_MAX * np.abs(p.F) * np.sqrt(np.pi / abs(p.rho)))
+    Om_max = np.abs(p.Omega_init) + forced
+    B1 = np.maximum.reduce([
+        I1 * Om_max / p.sqrt_k2,
+        I2 * Om_max / p.sqrt_k1,
+        np.maximum(abs(I3 * w0[2]), np.abs(I3 * w0[2] + M[2] * t1)),
+    ])
+    B0 = np.maximum(B, B1)
+    L = 3.0 * max(abs(a1), abs(a2)) * B0  # L = 3R
+    K = 1.0 / I.min()  # Cor. 4.1
+    with np.errstate(over="ignore", invalid="ignore", divide="ignore"):
+        if printed:
+            # T&L Eq. 39 as printed
+            out = K * Mg / L * np.exp(L * t1)
+        else:
+            # Gronwall on Eq. 37: (M_g/L)(e^{Lt} - 1); limit M_g t as L -> 0
+            out = np.where(L > 0, K * Mg * np.expm1(L * t1) / np.where(L > 0, L, 1.0), K * Mg * t1)
+        out = np.where(np.isnan(out), np.inf, out)
+    return float(out[0]) if scalar else out
+
+
+def first_order_error_estimate(
+    t: ArrayLike, inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike
+) -> NDArray[np.float64]:
+    """Estimate (NOT a bound) of ``||omega_exact(t) - first_order(t)||_2``, rad/s.
+
+    Built from the size of what the first-order theory neglects:
+
+    - a frequency error ``d b_1``: the second iteration of Sec. 3.3 (the
+      constants recomputed about the first-order solution, tau0 -> tau0 + b_1 and
+      Omega(tau0) -> Omega(tau0) e^{i rho (b_3 + b_1 tau0)}) changes b_1 by
+      ``d b_1``; it drifts the transverse phase by ``rho |d b_1| |tau - tau0|``;
+    - the dropped logarithm of Eq. 22, phase ``rho |b_2 ln(tau/tau0)|``;
+    - the asymptotic offset of Eq. 23, phase ``rho |b_3 + b_1 tau0|``;
+    - for omega_3, ``|d b_1|`` plus the misplaced oscillation of Eq. 10,
+      amplitude ``|eps| |Omega|^2 / (2 rho tau)`` times ``min(2, 2 phi_0)`` with
+      ``phi_0 = rho |b_1| |tau - tau0|`` the phase error of the zero-order
+      Omega^0 that Eq. 10 integrates.
+
+    The transverse error is ``|Omega| min(2, phi) / min(sqrt|k1|, sqrt|k2|)``.
+    The estimate is meant to give the right order of magnitude; the tests
+    record its ratio to the true error on the paper's example and random cases.
+
+    Parameters and ``ValueError`` cases as :func:`first_order`.
+
+    Returns
+    -------
+    estimate : ndarray, shape (N,) (or float)
+        rad/s.
+    """
+    t1, scalar = _time(t)
+    p = spinup_parameters(inertia, torque, omega0)
+    c = _canonical(t1, p, "first_order_error_estimate")
+    T = _terms(c)
+    off = T.b3 + T.b1 * c.tau0
+    c2 = c._replace(tau0=c.tau0 + T.b1, Om=c.Om * np.exp(1j * c.rho * off))
+    if not c2.tau0 > 0:
+        return np.full(t1.shape, np.inf) if not scalar else np.inf
+    db1 = abs(_terms(c2).b1 - T.b1)
+    dtau = np.abs(c.tau - c.tau0)
+    phi = c.rho * (db1 * dtau + abs(T.b2 * np.log(c.tau / c.tau0)) + abs(off))
+    Om = np.abs(_chirp_solution(c.tau + T.b1, c.tau0 + T.b1, c.rho, c.F, c.Om,
+                                phase0=c.rho * off))
+    e_tr = Om * np.minimum(2.0, phi) / min(p.sqrt_k1, p.sqrt_k2)
+    phi0 = c.rho * abs(T.b1) * dtau + phi
+    e_3 = db1 + abs(c.eps) * Om**2 / (2 * c.rho * c.tau) * np.minimum(2.0, 2 * phi0)
+    out = np.hypot(e_tr, e_3)
+    return float(out[0]) if scalar else out
+
+
+# ----------------------------------------------------------------------------
+# Validity
+# ----------------------------------------------------------------------------
+
+
+def validity_warnings(
+    t: ArrayLike, inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike
+) -> list[str]:
+    """The assumptions of T&L Sec. 2-3 checked on one case, as sentences.
+
+    Checks: the axis ordering ``I3 > I1 >= I2`` (Sec. 2); the spin-up
+    conditions of Eq. 2 and ``sgn M3 = sgn omega_3(0)``; small ``rho_0``
+    (Sec. 2); omega_3^0 not reaching zero within ``[0, max t]`` (Sec. 5); the
+    asymptotic expansion (Eq. 13) used by the first-order terms,
+    ``|rho| tau^2 >> 1`` over the span; the size of the neglected term of
+    Eq. 7 at t = 0 for the zero order of an asymmetric body.
+
+    Parameters
+    ----------
+    t : float or array_like
+        Output times, s (only the span ``[0, max t]`` is used).
+    inertia, torque, omega0 : array_like, shape (3,)
+        kg m^2, N m, rad/s.
+
+    Returns
+    -------
+    list of str
+        Empty when every assumption holds.
+
+    Raises
+    ------
+    ValueError
+        Where no formula is defined (see :func:`spinup_parameters`).
+    """
+    t1, _ = _time(t)
+    p = spinup_parameters(inertia, torque, omega0)
+    I, M, w0 = _as_inputs(inertia, torque, omega0)
+    I1, I2, I3 = I
+    M1, M2, M3 = M
+    T = float(t1.max()) if t1.size else 0.0
+    out: list[str] = []
+    if not (I3 > I1 >= I2):
+        out.append(
+            f"T&L assume I3 > I1 >= I2 (spin about the axis of largest inertia); got "
+            f"I = ({I1:g}, {I2:g}, {I3:g}) kg m^2"
+            + (" (axis 3 is the axis of least inertia: the zero order is still the exact "
+               "solution of the spin-up model, but the first-order theory is untested there)."
+               if p.sk < 0 else ".")
+        )
+    if M1**2 + M2**2 > M3**2:
+        out.append(
+            f"spin-up condition (T&L Eq. 2) violated: M1^2 + M2^2 = {M1**2 + M2**2:.4g} > "
+            f"M3^2 = {M3**2:.4g} N^2 m^2 (torque more than 45 deg from axis 3)."
+        )
+    h12 = (I1 * w0[0]) ** 2 + (I2 * w0[1]) ** 2
+    h3 = (I3 * w0[2]) ** 2
+    if h12 > h3:
+        out.append(
+            f"spin-up condition (T&L Eq. 2) violated: I1^2 w1(0)^2 + I2^2 w2(0)^2 = {h12:.4g} > "
+            f"I3^2 w3(0)^2 = {h3:.4g} (kg m^2/s)^2 (angular momentum more than 45 deg from axis 3)."
+        )
+    if M3 == 0:
+        out.append("M3 = 0: no spin-up; the zero order is the exact M3 = 0 limit of the "
+                   "spin-up model; the first-order solutions are undefined.")
+    elif w0[2] == 0:
+        out.append("omega_3(0) = 0: rho_0 is infinite and the first-order solutions are "
+                   "undefined (they divide by tau0).")
+    elif np.sign(M3) != np.sign(w0[2]):
+        out.append(
+            f"spin-down: sgn(M3) = {np.sign(M3):+.0f} differs from sgn(omega_3(0)) = "
+            f"{np.sign(w0[2]):+.0f} (T&L treat spin-up; Sec. 5 says the solution holds for "
+            "spin-down while omega_1(0), omega_2(0) are small and omega_3 keeps its sign)."
+        )
+    if np.isfinite(p.rho0) and p.rho0 > 0.1:
+        out.append(
+            f"rho_0 = sqrt(M1^2 + M2^2)/(I3 omega_3(0)^2) = {p.rho0:.3g} rad is not small "
+            "(T&L Sec. 2 assume rho_0 << 1; threshold used here 0.1 rad)."
+        )
+    if M3 != 0:
+        tau_end = w0[2] + M3 / I3 * T
+        if w0[2] != 0 and np.sign(tau_end) != np.sign(w0[2]):
+            out.append(
+                f"omega_3^0 = {w0[2]:g} + ({M3 / I3:.4g}) t passes through zero at t = "
+                f"{-w0[2] * I3 / M3:.4g} s, within [0, {T:g}] s: the first-order solutions are "
+                "undefined and the zero order (exact for the spin-up model) may be far from "
+                "the full dynamics there."
+            )
+        else:
+            tau_min = min(abs(w0[2]), abs(tau_end))
+            if tau_min > 0:
+                small = 1.0 / (abs(p.rho) * tau_min**2)
+                if small > 0.1:
+                    out.append(
+                        f"1/(|rho| tau^2) reaches {small:.3g} (> 0.1) at |omega_3^0| = "
+                        f"{tau_min:.4g} rad/s: the asymptotic Fresnel expansion (T&L Eq. 13) "
+                        "behind the first-order terms is inaccurate."
+                    )
+    if I1 != I2:
+        g0 = abs((I1 - I2) / I3 * w0[0] * w0[1])
+        if g0 > 0.1 * abs(M3 / I3) and g0 > 0:
+            out.append(
+                f"asymmetric body (e = (I1-I2)/I3 = {p.e:.3g}) with transverse initial rates: the "
+                f"neglected term of T&L Eq. 7 is g(0) = {g0:.3g} rad/s^2 vs M3/I3 = "
+                f"{abs(M3 / I3):.3g} rad/s^2; the zero order degrades quickly (use first_order)."
+            )
+    return out
