@@ -491,7 +491,7 @@ def _diagnose(inertia, torque_body, torque_rotating, omega0, rtol):
         raise ValueError("give either torque_body or torque_rotating, not both")
     if not rtol >= 0:
         raise ValueError(f"rtol must be >= 0, got {rtol!r}")
-    I1, I2, I3 = In
+    I1, I2, I3 = (float(v) for v in In)
 
     def close(a, b):
         return abs(a - b) <= rtol * max(abs(a), abs(b))
@@ -538,7 +538,7 @@ def _diagnose(inertia, torque_body, torque_rotating, omega0, rtol):
     shape = "oblate" if I3 > I1 else "prolate"
     if free:
         return "theorem5", f"torque-free axisymmetric ({shape}) body: Romano's Theorem 5 applies"
-    p0, q0, r0 = w0
+    p0, q0, r0 = (float(v) for v in w0)
     if M is not None:
         nM = float(np.linalg.norm(M))
         transverse = float(np.hypot(M[0], M[1]))
