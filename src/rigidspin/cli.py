@@ -1,4 +1,4 @@
-"""Command-line interface: ``rigidspin solve | compare | plot | examples | demo``.
+"""Command-line interface: ``rigidspin solve | compare | plot | disperse | examples | demo``.
 
 A thin layer over the library. ``CASE`` is a TOML file path or the name of a
 shipped example (``rigidspin examples`` lists them). Bad input prints one line
@@ -135,6 +135,44 @@ def _cmd_demo(a: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_disperse(a: argparse.Namespace) -> int:
+    import tomllib
+
+    import numpy as np
+
+    from .batch import dispersion, solve_batch, text_progress
+
+    case = _load(a.case)
+    try:
+        spec = tomllib.loads(Path(a.dispersion).read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"{a.dispersion}: not valid TOML ({exc})") from None
+    unknown = set(spec) - {"samples", "seed", "vary"}
+    if unknown:
+        raise CaseError(f"dispersion: unknown key {sorted(unknown)[0]}; allowed: samples, seed, vary")
+    if "vary" not in spec:
+        raise CaseError("dispersion.vary: is required (a table of fields to disperse)")
+    params = dispersion(case, spec["vary"], spec.get("samples", 1000), spec.get("seed"))
+    t = case.t[-1:] if a.final else None
+    res = solve_batch(case, a.method, t=t, progress=None if a.quiet else text_progress, **params)
+    out = Path(a.output)
+    if out.suffix == ".npz":
+        res.to_npz(str(out))
+    else:
+        from .rotations import quaternion_from_dcm
+
+        q = quaternion_from_dcm(np.nan_to_num(res.R_NB[:, -1]))
+        cols = [np.arange(len(res.errors))[:, None], res.ok[:, None], res.omega[:, -1], q]
+        head = "sample,ok,omega1,omega2,omega3,qx,qy,qz,qw"
+        if res.velocity is not None:
+            cols.append(res.velocity[:, -1])
+            head += ",vx,vy,vz"
+        np.savetxt(out, np.hstack(cols), delimiter=",", header=head, comments="", fmt="%.17g")
+    bad = int((~res.ok).sum())
+    print(f"{len(res.errors)} samples with {res.method} ({res.solution}), {bad} failed; wrote {out}")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="rigidspin", description="Closed-form rigid-body rotation under constant torques.")
     sub = p.add_subparsers(dest="command", required=True)
@@ -165,6 +203,17 @@ def _parser() -> argparse.ArgumentParser:
     e = sub.add_parser("examples", help="list the shipped example cases, or print one")
     e.add_argument("name", nargs="?")
     e.set_defaults(func=_cmd_examples)
+
+    m = sub.add_parser("disperse", help="Monte Carlo: solve many dispersed variants of a case")
+    m.add_argument("case")
+    m.add_argument("--dispersion", required=True, metavar="DISP.toml",
+                   help="samples, seed and a [vary] table: field = {sigma = [...]} or {half_width = [...]}")
+    m.add_argument("--method", choices=METHODS, default=None, help=method_help)
+    m.add_argument("--final", action="store_true", help="only the final state of each sample")
+    m.add_argument("-o", "--output", required=True, metavar="OUT.npz|OUT.csv",
+                   help=".npz: all arrays; otherwise CSV of final states")
+    m.add_argument("--quiet", action="store_true", help="no progress bar")
+    m.set_defaults(func=_cmd_disperse)
 
     d = sub.add_parser("demo", help="solve the Galileo spin-up, print a table and write a figure")
     d.add_argument("-o", "--output", default="rigidspin-demo.png")

@@ -45,6 +45,9 @@ class Solver:
     estimate : callable, optional
         ``estimate(case) -> float``: a cheap a-priori relative error bound or
         estimate of the result (for ``auto``); ``None`` for exact solvers.
+    batch : callable, optional
+        Vectorised kernel for :func:`~rigidspin.batch.solve_batch`:
+        ``batch(case, params) -> {"omega", "R_NB", "velocity", "errors"}``.
     """
 
     method: str
@@ -52,6 +55,7 @@ class Solver:
     applies: Callable[[Case], str | None]
     run: Callable[[Case], Trajectory]
     estimate: Callable[[Case], float] | None = None
+    batch: Callable[[Case, dict], dict] | None = None
 
 
 def numerical_reference(case: Case, *, rtol: float | None = None, model: str = "full") -> Trajectory:

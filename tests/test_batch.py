@@ -1,0 +1,60 @@
+"""solve_batch and the disperse CLI: per-sample results equal single solves; bad samples become NaN rows."""
+
+import numpy as np
+import pytest
+
+import rigidspin
+from rigidspin.batch import dispersion, solve_batch
+from rigidspin.case import CaseError
+from rigidspin.cli import main
+
+
+def test_batch_equals_single_solves():
+    case = rigidspin.example("romano-theorem5")
+    case = case.replace(t=case.t[::100])
+    rng = np.random.default_rng(20)
+    w = case.omega0 + rng.normal(scale=0.01, size=(4, 3))
+    b = solve_batch(case, "exact", omega0=w)
+    assert b.solution == "romano2008.theorem5" and b.ok.all()
+    for k in range(4):
+        tr = rigidspin.solve(case.replace(omega0=w[k]), "exact")
+        assert np.array_equal(b.omega[k], tr.omega)
+        assert np.array_equal(b.R_NB[k], tr.R_NB)
+
+
+def test_bad_sample_is_a_nan_row_not_an_exception():
+    case = rigidspin.example("romano-theorem5")
+    case = case.replace(t=case.t[:3])
+    inertia = np.array([[100.0, 100.0, 180.0], [100.0, 100.0, 250.0], [100.0, 90.0, 180.0]])
+    b = solve_batch(case, "exact", inertia=inertia)
+    assert b.ok.tolist() == [True, False, False]
+    assert "triangle inequality" in b.errors[1]
+    assert "does not apply" in b.errors[2]
+    assert np.all(np.isnan(b.omega[1:])) and np.all(np.isfinite(b.omega[0]))
+
+
+def test_dispersion_draws_about_nominal():
+    case = rigidspin.example("galileo-spinup")
+    d = dispersion(case, {"inertia": {"sigma": [10.0, 10.0, 0.0]}, "mass": {"half_width": 50.0}}, 2000, seed=1)
+    assert d["inertia"].shape == (2000, 3) and d["mass"].shape == (2000,)
+    assert np.all(d["inertia"][:, 2] == 4183.0)
+    assert abs(np.std(d["inertia"][:, 0]) - 10.0) < 1.0
+    assert np.all(np.abs(d["mass"] - 2000.0) <= 50.0)
+    with pytest.raises(CaseError, match="dispersion.spin: unknown field"):
+        dispersion(case, {"spin": {"sigma": 1.0}}, 10)
+    with pytest.raises(CaseError, match="dispersion.inertia.sigma: must be 3 numbers >= 0"):
+        dispersion(case, {"inertia": {"sigma": [1.0, -1.0, 0.0]}}, 10)
+
+
+def test_disperse_cli(tmp_path, capsys):
+    spec = tmp_path / "d.toml"
+    spec.write_text('samples = 6\nseed = 2\n[vary]\nomega0 = { sigma = [0.001, 0.001, 0.0] }\n')
+    out = tmp_path / "o.npz"
+    assert main(["disperse", "romano-theorem5", "--dispersion", str(spec), "--final", "-o", str(out),
+                 "--quiet"]) == 0
+    assert "6 samples with exact (romano2008.theorem5), 0 failed" in capsys.readouterr().out
+    z = np.load(out)
+    assert z["omega"].shape == (6, 1, 3) and z["ok"].all()
+    spec.write_text('samples = 6\n')
+    assert main(["disperse", "romano-theorem5", "--dispersion", str(spec), "-o", str(out)]) == 2
+    assert "dispersion.vary: is required" in capsys.readouterr().err
