@@ -1,0 +1,202 @@
+"""Closed forms against numerical integration, at matched accuracy. Run: ``make bench``.
+
+Each analytic method is timed, its error against the full equations (DOP853
+at rtol 1e-13) is measured in the same run, and each integrator (scipy DOP853,
+and Basilisk's RK4 when ``bsk`` is installed: ``pip install -e ".[bench]"``)
+is tuned to the loosest setting that reaches the same accuracy; then both are
+timed. Ratios are reported, since the machine is noisy. Results are printed
+and written to ``benchmarks/results.md``.
+"""
+
+from __future__ import annotations
+
+import platform
+import sys
+import time
+import tracemalloc
+from pathlib import Path
+
+import numpy as np
+
+HERE = Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+import _basilisk  # noqa: E402
+
+import rigidspin  # noqa: E402
+from rigidspin.batch import solve_batch  # noqa: E402
+from rigidspin.rotations import rotation_angle_between  # noqa: E402
+from rigidspin.solve import numerical_reference  # noqa: E402
+
+LINES: list[str] = []
+
+
+def say(s: str = "") -> None:
+    print(s, flush=True)
+    LINES.append(s)
+
+
+def best_time(fn, repeat: int = 5, min_time: float = 0.2) -> float:
+    """Best of ``repeat`` runs (each run loops until ``min_time``), seconds per call."""
+    best = np.inf
+    for _ in range(repeat):
+        n, t0 = 0, time.perf_counter()
+        while True:
+            fn()
+            n += 1
+            el = time.perf_counter() - t0
+            if el >= min_time:
+                break
+        best = min(best, el / n)
+    return best
+
+
+def peak_mib(fn) -> float:
+    tracemalloc.start()
+    fn()
+    _, peak = tracemalloc.get_traced_memory()
+    tracemalloc.stop()
+    return peak / 2**20
+
+
+def errors(tr, ref) -> dict[str, float]:
+    return tr.difference(ref).max()
+
+
+def meets(err: dict[str, float], target: dict[str, float]) -> bool:
+    return all(err[k] <= target[k] for k in target)
+
+
+def tune_dop853(case, target, ref):
+    """Loosest DOP853 rtol whose errors against ``ref`` meet ``target``."""
+    for rtol in (1e-3, 1e-4, 1e-5, 1e-6, 1e-7, 1e-8, 1e-9, 1e-10, 1e-11, 1e-12, 1e-13):
+        tr = numerical_reference(case, rtol=rtol)
+        err = errors(tr, ref)
+        if meets(err, target):
+            return rtol, err
+    return 1e-13, err
+
+
+def tune_basilisk(case, target, ref_at):
+    """Largest Basilisk RK4 step meeting ``target`` at its sample times; returns (dt, err, seconds)."""
+    for dt in (2.0, 1.0, 0.5, 0.2, 0.1, 0.05, 0.02, 0.01, 0.005, 0.002, 0.001):
+        t0 = time.perf_counter()
+        t, w, R, v = _basilisk.run(case, dt, sample_every=max(dt, case.t[-1] / 200))
+        el = time.perf_counter() - t0
+        ref = ref_at(t)
+        err = {"omega": float(np.max(np.linalg.norm(w - ref.omega, axis=1))),
+               "attitude": float(np.max(rotation_angle_between(R, ref.R_NB)))}
+        if ref.velocity is not None:
+            err["velocity"] = float(np.max(np.linalg.norm(v - ref.velocity, axis=1)))
+        if meets(err, target):
+            el = min(el, best_time(lambda: _basilisk.run(case, dt, sample_every=case.t[-1] / 1000), repeat=3))
+            return dt, err, el
+        if el > 30:
+            break
+    return None, err, el
+
+
+def fmt_err(e: dict[str, float]) -> str:
+    s = f"omega {e['omega']:.1e} rad/s, attitude {e['attitude']:.1e} rad"
+    if "velocity" in e:
+        s += f", velocity {e['velocity']:.1e} m/s"
+    return s
+
+
+def matched(name: str, case, method: str, floor: dict[str, float]) -> None:
+    """Time ``method`` and the integrators tuned to its accuracy.
+
+    The accuracy target is the analytic method's own error against DOP853 at
+    rtol 1e-13 (raised to ``floor``). For an exact method the integrators'
+    errors are then measured against the exact solution itself.
+    """
+    say(f"\n### {name}\n")
+    ref = numerical_reference(case, rtol=1e-13)
+    tr = rigidspin.solve(case, method)
+    err = errors(tr, ref)
+    if tr.exact:
+        ref = tr
+    target = {k: max(v, floor.get(k, 0.0)) for k, v in err.items()}
+    t_an = best_time(lambda: rigidspin.solve(case, method))
+    say(f"analytic `{method}` ({tr.solution}): {t_an * 1e3:.3f} ms for {len(case.t)} output times; "
+        f"error vs full equations: {fmt_err(err)}")
+    rtol, e_d = tune_dop853(case, target, ref)
+    t_d = best_time(lambda: numerical_reference(case, rtol=rtol), repeat=3)
+    say(f"scipy DOP853 at rtol {rtol:g} (loosest meeting that accuracy): {t_d * 1e3:.2f} ms; error {fmt_err(e_d)}")
+    rows = [("analytic", t_an, 1.0), ("DOP853", t_d, t_d / t_an)]
+    if _basilisk.available():
+        def ref_at(t):
+            c = case.replace(t=t)
+            return rigidspin.solve(c, method) if tr.exact else numerical_reference(c, rtol=1e-13)
+
+        dt, e_b, t_b = tune_basilisk(case, target, ref_at)
+        if dt is None:
+            say(f"Basilisk RK4: no step met the accuracy; the last tried took {t_b:.1f} s with error "
+                f"{fmt_err(e_b)} (so its ratio is > {t_b / t_an:.0f}x)")
+        else:
+            say(f"Basilisk RK4 at dt = {dt:g} s (largest meeting that accuracy): {t_b * 1e3:.2f} ms; error {fmt_err(e_b)}")
+            rows.append(("Basilisk RK4", t_b, t_b / t_an))
+    else:
+        say("Basilisk: not installed (pip install -e '.[bench]')")
+    mem = peak_mib(lambda: rigidspin.solve(case, method))
+    mem_d = peak_mib(lambda: numerical_reference(case, rtol=rtol))
+    say("\n| method | time | ratio to analytic |\n|---|---|---|")
+    for n, t, r in rows:
+        say(f"| {n} | {t * 1e3:.3f} ms | {r:.1f}x |")
+    say(f"\npeak Python memory: analytic {mem:.2f} MiB, DOP853 {mem_d:.2f} MiB")
+
+
+def horizon() -> None:
+    """One evaluation at t = 1e2, 1e4, 1e6 s: closed forms stay flat; integration grows with t."""
+    say("\n### Cost against horizon (one evaluation at t)\n")
+    cases = [("Romano Theorem 3 (constant spin)", "romano-theorem3", "exact"),
+             ("Romano Theorem 2 (spin-up)", "romano-theorem2", "exact"),
+             ("Romano sphere", "romano-sphere", "exact"),
+             ("Galileo zero-order", "galileo-spinup", "zero-order")]
+    say("| case | t = 1e2 s | t = 1e4 s | t = 1e6 s | max/min |\n|---|---|---|---|---|")
+    for label, name, method in cases:
+        base = rigidspin.example(name)
+        ts = [best_time(lambda c=base.replace(t=[T]): rigidspin.solve(c, method), repeat=3) for T in (1e2, 1e4, 1e6)]
+        say(f"| {label} | " + " | ".join(f"{x * 1e6:.0f} us" for x in ts) + f" | {max(ts) / min(ts):.2f} |")
+    base = rigidspin.example("romano-theorem3")
+    row = []
+    for T in (1e2, 1e3, 1e4):
+        c = base.replace(t=[T])
+        row.append(best_time(lambda c=c: numerical_reference(c, rtol=1e-10), repeat=1, min_time=0.0))
+    say(f"| DOP853 rtol 1e-10, Theorem 3 case | {row[0] * 1e3:.1f} ms | {row[2] * 1e3:.0f} ms | "
+        f"~{row[2] * 100:.0f} s (extrapolated: 1e3 s took {row[1] * 1e3:.0f} ms, linear in t) | |")
+
+
+def batch() -> None:
+    say("\n### Batch: dispersed Galileo-like cases, final omega, attitude and velocity\n")
+    case = rigidspin.example("galileo-spinup")
+    rng = np.random.default_rng(0)
+    for K in (1_000, 100_000, 1_000_000):
+        inertia = case.inertia * (1 + 0.01 * rng.normal(size=(K, 3)))
+        torque = case.torque_body * (1 + 0.05 * rng.normal(size=(K, 3)))
+        omega0 = case.omega0 + 1e-3 * rng.normal(size=(K, 3))
+        t0 = time.perf_counter()
+        b = solve_batch(case, "zero-order", inertia=inertia, torque=torque, omega0=omega0, t=case.t[-1:])
+        el = time.perf_counter() - t0
+        say(f"- K = {K:>9,}: {el:.2f} s, {el / K * 1e6:.2f} us per case, {int(b.ok.sum())} ok ({b.solution})")
+        if el > 60:
+            break
+
+
+def main() -> None:
+    say(f"# Benchmarks ({time.strftime('%Y-%m-%d')}, {platform.processor() or platform.machine()}, "
+        f"Python {platform.python_version()}, numpy {np.__version__})")
+    g = rigidspin.example("galileo-spinup")
+    g = g.replace(t=np.linspace(0, g.t[-1], 1000))
+    matched("Galileo spin-up, 1,000 output times (Beck & Longuski zero-order)", g, "zero-order", {})
+    r2 = rigidspin.example("romano-theorem2")
+    r2 = r2.replace(t=np.linspace(0, r2.t[-1], 1000))
+    matched("Romano Theorem 2, 1,000 output times over 100 revolutions", r2, "exact",
+            {"attitude": 1e-10, "omega": 1e-12 * float(np.max(np.abs(rigidspin.solve(r2).omega)))})
+    horizon()
+    batch()
+    (HERE / "results.md").write_text("\n".join(LINES) + "\n")
+
+
+if __name__ == "__main__":
+    main()
