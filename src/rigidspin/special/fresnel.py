@@ -139,7 +139,7 @@ def _reduced_half_square(ax: NDArray[np.float64]) -> NDArray[np.float64]:
     np.rint(t, out=t)
     t *= 4.0
     hi -= t
-    if amax < 2.0**50:
+    if amax < 2.0**25:  # x^2 < 2^50
         # |lo| <= ulp(hi)/2 <= 0.125: r = r_hi + lo in [-2.125, 2.125], one rounding
         hi += lo
         return hi
@@ -157,10 +157,12 @@ def _reduced_half_square(ax: NDArray[np.float64]) -> NDArray[np.float64]:
 
 def _cis_minus_pi_half(r: NDArray[np.float64]) -> NDArray[np.complex128]:
     """exp(-i pi r / 2) for reduced r in [-2, 2]."""
-    th = (0.5 * np.pi) * r
+    th = r * (0.5 * np.pi)
     out = np.empty(r.shape, dtype=np.complex128)
     out.real = np.cos(th)
-    out.imag = -np.sin(th)
+    np.sin(th, out=th)
+    np.negative(th, out=th)
+    out.imag = th
     return out
 
 
@@ -171,26 +173,21 @@ def _aux_asym(ax: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
 
 def _aux_asym_raw(ax: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
     """Auxiliary functions f(x), g(x) for x > _X_ASYM (DLMF 7.12.2-3, asymptotic)."""
-    if ax.size == 0 or np.isnan(ax).all():
+    if ax.size == 0:
         return ax.copy(), ax.copy()
-    amin, amax = np.nanmin(ax), np.nanmax(ax)
-    ib = np.searchsorted(_BIN_EDGES, [amin, amax], side="right") - 1
-    if ib[0] == ib[1]:
-        # all points in one bin: no masking (NaN propagates)
-        return _aux_asym_terms(ax, _BIN_TERMS[max(ib[0], 0)])
+    b = np.searchsorted(_BIN_EDGES, ax, side="right") - 1  # NaN sorts last
+    np.clip(b, 0, len(_BIN_TERMS) - 1, out=b)
+    b0, b1 = b.min(), b.max()
+    if b0 == b1:
+        return _aux_asym_terms(ax, _BIN_TERMS[b0])  # one bin: no index arrays
     f = np.empty_like(ax)
     g = np.empty_like(ax)
-    for k in range(max(ib[0], 0), len(_BIN_TERMS)):
-        lo_e, hi_e = _BIN_EDGES[k], _BIN_EDGES[k + 1]
-        if k == len(_BIN_TERMS) - 1:
-            sel = (ax >= lo_e) | np.isnan(ax)
-        elif k == max(ib[0], 0):
-            sel = ax < hi_e
-        else:
-            sel = (ax >= lo_e) & (ax < hi_e)
-        if not sel.any():
-            continue
-        f[sel], g[sel] = _aux_asym_terms(ax[sel], _BIN_TERMS[k])
+    for k in range(b0, b1 + 1):
+        idx = np.flatnonzero(b == k)  # index arrays: much faster than boolean masks
+        if idx.size:
+            fk, gk = _aux_asym_terms(ax.take(idx), _BIN_TERMS[k])
+            f.put(idx, fk)
+            g.put(idx, gk)
     return f, g
 
 
@@ -216,11 +213,12 @@ def _large_parts(a: NDArray[np.float64]):
     """For a = |x| > _X_ASYM (or inf/NaN): f, g, cos(t), sin(t) with t = pi a^2/2 reduced."""
     f, g = _aux_asym(a)
     fin = np.isfinite(a)
-    th = _reduced_half_square(a if fin.all() else np.where(fin, a, 0.0))
+    all_fin = bool(fin.all())
+    th = _reduced_half_square(a if all_fin else np.where(fin, a, 0.0))
     th *= 0.5 * np.pi
     cs = np.cos(th)
     sn = np.sin(th)
-    if not fin.all():
+    if not all_fin:
         inf = np.isinf(a)
         f[inf] = 0.0
         g[inf] = 0.0
@@ -229,17 +227,32 @@ def _large_parts(a: NDArray[np.float64]):
     return f, g, cs, sn
 
 
+def _put_complex(out: NDArray[np.complex128], idx, re, im) -> None:
+    """out[idx] = re + i im, through the float64 view (fast integer scatter)."""
+    ov = out.view(np.float64)
+    i2 = 2 * idx
+    ov.put(i2, re)
+    i2 += 1
+    ov.put(i2, im)
+
+
 def _core(x: NDArray[np.float64], mode: str) -> NDArray[np.complex128]:
     """E(x) (mode "E"), E(x) - sgn(x)(1-i)/2 ("tail") or the auxiliary A(x) ("aux").
 
     tail(x) = A(x) exp(-i pi x^2/2); A = sgn(x) (i f(|x|) - g(|x|)) is odd and smooth.
     """
+    x = np.ascontiguousarray(x)
     out = np.empty(x.shape, dtype=np.complex128)
     ax = np.abs(x)
-    small = ax <= _X_ASYM
-    all_small = bool(small.all())
-    if all_small or small.any():
-        xs = x if all_small else x[small]
+    is_small = ax <= _X_ASYM
+    n_small = int(np.count_nonzero(is_small))
+    if n_small:
+        if n_small == x.size:
+            idx_s = None
+            xs = x
+        else:
+            idx_s = np.flatnonzero(is_small)
+            xs = x.take(idx_s)
         S, C = _sc.fresnel(xs)
         if mode == "E":
             re, im = C, -S  # E = C - i S
@@ -247,37 +260,47 @@ def _core(x: NDArray[np.float64], mode: str) -> NDArray[np.complex128]:
             sg = np.sign(xs)
             re, im = C - 0.5 * sg, 0.5 * sg - S  # tail = (C - s/2) - i (S - s/2)
             if mode == "aux":
-                r = _reduced_half_square(np.abs(xs))
-                th = (0.5 * np.pi) * r
+                th = _reduced_half_square(np.abs(xs))
+                th *= 0.5 * np.pi
                 cs, sn = np.cos(th), np.sin(th)
                 re, im = re * cs - im * sn, re * sn + im * cs  # A = tail exp(+i t)
-        if all_small:
+        if idx_s is None:
             out.real, out.imag = re, im
             return out
-        out.real[small] = re
-        out.imag[small] = im
-    large = ~small  # includes inf and NaN
-    a = ax[large]
-    sg = np.sign(x[large])
+        _put_complex(out, idx_s, re, im)
+    # large |x|, inf and NaN
+    if n_small:
+        idx_l = np.flatnonzero(~is_small)
+        xl = x.take(idx_l)
+        a = ax.take(idx_l)
+    else:
+        idx_l, xl, a = None, x, ax
     f, g, cs, sn = _large_parts(a)
     if mode == "aux":
         # DLMF 7.5.3-4 rearranged: E - (1-i)/2 = (i f - g) exp(-i t), t = pi x^2/2, x > 0
-        out.real[large] = -sg * g
-        out.imag[large] = sg * f
-        return out
-    # (i f - g)(cos t - i sin t) = (f sin t - g cos t) + i (f cos t + g sin t)
-    tr = f * sn - g * cs
-    ti = f * cs + g * sn
-    inf = np.isinf(a)
-    if inf.any():
-        tr[inf] = 0.0
-        ti[inf] = 0.0
-    if mode == "E":
-        out.real[large] = sg * (0.5 + tr)
-        out.imag[large] = sg * (ti - 0.5)
+        re, im = np.copysign(g, -xl), np.copysign(f, xl)
     else:
-        out.real[large] = sg * tr
-        out.imag[large] = sg * ti
+        # (i f - g)(cos t - i sin t) = (f sin t - g cos t) + i (f cos t + g sin t)
+        tr = f * sn
+        tr -= g * cs
+        ti = f * cs
+        ti += g * sn
+        if not np.isfinite(a).all():
+            inf = np.isinf(a)
+            tr[inf] = 0.0
+            ti[inf] = 0.0
+        if mode == "E":
+            sg = np.sign(xl)
+            tr += 0.5
+            ti -= 0.5
+            re, im = tr * sg, ti * sg  # E = sgn (1-i)/2 + sgn (i f - g) exp(-i t)
+        else:
+            sg = np.sign(xl)
+            re, im = tr * sg, ti * sg
+    if idx_l is None:
+        out.real, out.imag = re, im
+    else:
+        _put_complex(out, idx_l, re, im)
     return out
 
 
@@ -306,8 +329,10 @@ def exp_i_pi_half_sq(x: ArrayLike) -> NDArray[np.complex128] | complex:
     xa = _as_float_array(x)
     scalar = xa.ndim == 0
     xa = np.atleast_1d(xa)
-    out = np.full(xa.shape, np.nan + 1j * np.nan, dtype=np.complex128)
     fin = np.isfinite(xa)
+    if fin.all():
+        return _out(_cis_minus_pi_half(_reduced_half_square(np.abs(xa))), scalar)
+    out = np.full(xa.shape, np.nan + 1j * np.nan, dtype=np.complex128)
     out[fin] = _cis_minus_pi_half(_reduced_half_square(np.abs(xa[fin])))
     return _out(out, scalar)
 
@@ -468,7 +493,7 @@ def fresnel_e2(y: ArrayLike) -> NDArray[np.complex128] | complex:
     Computed as E_2(y) = (1 - i)/2 + A(x) exp(-i y), x = sqrt(2 y/pi), A the
     smooth auxiliary function of :func:`fresnel_aux`: the phase is y itself
     (accurately reduced by the C library), never pi x^2/2 recomputed from
-    a rounded x. Relative error <= 2e-15, and <= 1e-14 on E_2 - (1 - i)/2.
+    a rounded x. Relative error <= 2e-15.
     """
     ya = _as_float_array(y)
     if np.any(ya < 0):
@@ -514,10 +539,11 @@ def fresnel_e_integral(x: ArrayLike) -> NDArray[np.complex128] | complex:
     -------
     ndarray of complex128 (or complex for scalar input)
         Even function of x; ~ |x|(1 - i)/2 + i/pi for large |x|. Relative
-        error <= 2e-15. For |x| > 5.5 the two oscillating terms, which cancel
+        error <= 3e-15. For |x| > 5.5 the two oscillating terms, which cancel
         to leading order, are combined analytically (x A(x) - i/pi =
-        i (pi x f - 1)/pi - x g), so the small oscillating remainder keeps
-        its accuracy too. NaN for NaN and +-inf (the integral diverges).
+        i (pi x f - 1)/pi - x g); for |x| <= 5.5 as x C - sin(t)/pi +
+        i (2 sin^2(t/2)/pi - x S), t = pi x^2/2, which has no cancellation
+        at small x. NaN for NaN and +-inf (the integral diverges).
     """
     xa = _as_float_array(x)
     scalar = xa.ndim == 0
@@ -538,8 +564,9 @@ def fresnel_e_integral(x: ArrayLike) -> NDArray[np.complex128] | complex:
     if large.any():
         a = np.where(np.isinf(ax[large]), np.nan, ax[large])  # integral diverges at inf
         f, g, cs, sn = _large_parts(a)
-        z = np.pi * a * a
-        u = 1.0 / (z * z)
+        with np.errstate(over="ignore"):  # |x| > 1e77: u underflows to 0, as it should
+            z = np.pi * a * a
+            u = 1.0 / (z * z)
         Fm1 = np.zeros_like(a)  # pi x f - 1 = sum_{m>=1} (-1)^m (4m-1)!! u^m (DLMF 7.12.2)
         for m in range(_BIN_TERMS[0], 0, -1):
             Fm1 = (Fm1 + _F_COEF[m]) * u
