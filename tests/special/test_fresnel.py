@@ -230,11 +230,11 @@ def test_integral_of_E():
         assert rel(vi, ref) <= 3e-15
     # derivative of the integral is E
     x = np.linspace(-8, 8, 33)
-    h = 1e-3
+    h = 2e-4
     G = fresnel_e_integral
     d = (8 * (G(x + h) - G(x - h)) - (G(x + 2 * h) - G(x - 2 * h))) / (12 * h)
-    # truncation h^4 |E^(4)| / 30 <~ 1e-12 (8 pi)^3 / 30 = 5e-13; rounding ~ 4e-16 |G| / h
-    np.testing.assert_allclose(d, fresnel_e(x), rtol=0, atol=1e-10)
+    # truncation h^4 |E^(4)| / 30 <~ 1.6e-15 (8 pi)^3 / 30 = 8e-13; rounding ~ 4e-16 |G| / h
+    np.testing.assert_allclose(d, fresnel_e(x), rtol=0, atol=2e-11)
 
 
 def test_tsiotras_longuski_eq15():

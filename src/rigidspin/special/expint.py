@@ -252,9 +252,10 @@ def ei_sq_integral(tau: ArrayLike, rho: float) -> NDArray[np.complex128] | compl
     large = ~small
     if large.any():
         s_l = sigma[large]
-        ph = np.conj(exp_i_pi_half_sq(s_l))  # exp(+i pi sigma^2/2) = exp(i rho tau^2/2)
-        br = at[large] * _ei_parts(xarg[large], "aux") + 2.0 * c * np.conj(_core(s_l, "aux"))
-        v = c * (1.0 + 1j) + ph * br
+        with np.errstate(invalid="ignore"):  # tau = +-inf handled just below
+            ph = np.conj(exp_i_pi_half_sq(s_l))  # exp(+i pi sigma^2/2) = exp(i rho tau^2/2)
+            br = at[large] * _ei_parts(xarg[large], "aux") + 2.0 * c * np.conj(_core(s_l, "aux"))
+            v = c * (1.0 + 1j) + ph * br
         v[np.isinf(s_l)] = c * (1.0 + 1j)
         out[large] = sg[large] * v
     return out[0] if scalar else out
