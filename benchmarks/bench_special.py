@@ -8,7 +8,7 @@ load on the machine counts less), the baselines timed in the same loop, so the
 ratios hold on a loaded machine even when the absolute numbers do not.
 
     PYTHONPATH=src python benchmarks/bench_special.py [--n 1000000] [--repeat 5]
-    PYTHONPATH=src python benchmarks/bench_special.py --accuracy   # vs mpmath, 40 digits
+    PYTHONPATH=src python benchmarks/bench_special.py --accuracy   # vs mpmath, 60 digits
 
 Two argument sets: ``moderate`` (uniform on [-10, 10]; |x| for Ei) and
 ``wide`` (log-uniform |x| on [1e-3, 1e8], random signs).
@@ -78,7 +78,8 @@ def speed(n, repeat):
             vals.append(_time(fn, xx, repeat))
         print(f"{name:40s} {vals[0]:10.1f} {vals[1]:10.1f}")
     mp.mp.dps = 20
-    for name, fn in (("mpmath fresnelc + fresnels (dps 20)", _mp_E), ("mpmath ci + si (dps 20)", _mp_Ei)):
+    mp_rows = (("mpmath fresnelc + fresnels (dps 20)", _mp_E), ("mpmath ci + si (dps 20)", _mp_Ei))
+    for name, fn in mp_rows:
         vals = []
         for x in sets.values():
             xs = np.abs(x[:m]) + (1e-3 if fn is _mp_Ei else 0.0)
@@ -90,11 +91,13 @@ def speed(n, repeat):
 
 
 def accuracy(npts):
-    """Max and median relative error against mpmath (40 digits) per region."""
-    mp.mp.dps = 40
+    """Max and median relative error against mpmath per region (60 digits: the
+    phase pi x^2/2 at x = 1e15 eats 30 of them)."""
+    mp.mp.dps = 60
     rng = np.random.default_rng(7)
-    regions = [(1e-8, 1.0), (1.0, 5.5), (5.5, 12.0), (12.0, 1e3), (1e3, 1e6), (1e6, 1e8), (1e8, 1e15)]
-    print(f"relative error vs mpmath (dps 40), {npts} points per region, log-uniform, both signs")
+    regions = [(1e-8, 1.0), (1.0, 5.5), (5.5, 12.0), (12.0, 1e3), (1e3, 1e6), (1e6, 1e8),
+               (1e8, 1e15)]
+    print(f"relative error vs mpmath (dps 60), {npts} points per region, log-uniform, both signs")
     print(f"{'region':>16s} {'E max':>9s} {'E med':>9s} {'tail max':>9s} {'tail med':>9s}"
           f" {'Ei max':>9s} {'Ei med':>9s} {'Boersma abs max':>16s}")
     for lo, hi in regions:

@@ -124,7 +124,9 @@ def test_ei_sq_integral_tsiotras_longuski_eq17(rho):
             rm = mp.mpf(rho)
             sig = abs(tm) * mp.sqrt(rm / mp.pi)
             Ebar = mp.fresnelc(sig) + 1j * mp.fresnels(sig)  # conj(E)
-            ref = mp.sign(tm) * (abs(tm) * mp_Ei(rm * tm * tm / 2, 50) + 2 * mp.sqrt(mp.pi / rm) * Ebar)
+            ref = mp.sign(tm) * (
+                abs(tm) * mp_Ei(rm * tm * tm / 2, 50) + 2 * mp.sqrt(mp.pi / rm) * Ebar
+            )
         assert rel(vi, ref) <= 5e-15, (t, rel(vi, ref))
     for t in (0.3, 1.7):
         with mp.workdps(25):

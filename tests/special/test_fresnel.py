@@ -273,8 +273,12 @@ def test_boersma_error_bound():
     e = np.abs(fresnel_e2_boersma(y) - fresnel_e2(y))
     assert e.max() <= 1.6e-9
     assert e[y > 5].max() <= 0.6e-9
-    x = np.array([-3.0, -0.5, 0.0, 0.8, 2.0, 10.0])
+    x = np.array([-3.0, -0.5, 0.0, 0.8, 2.0, 10.0, 1e5 + 0.3, -3e7 - 0.1, 1e8 + 0.7, np.inf])
     np.testing.assert_allclose(fresnel_e_boersma(x), fresnel_e(x), rtol=0, atol=3e-9)
+    # at large x the error is relative to the tail ~ 1/(pi x): Eq. 61's first term is exact
+    x = np.array([1e5 + 0.3, 1e8 + 0.7])
+    tb = fresnel_e_boersma(x) - (0.5 - 0.5j)
+    np.testing.assert_allclose(tb, fresnel_tail(x), rtol=1e-6, atol=0)
     with pytest.raises(ValueError):
         fresnel_e2_boersma(-1.0)
 

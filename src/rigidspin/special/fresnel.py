@@ -636,6 +636,14 @@ def fresnel_e2_boersma(y: ArrayLike) -> NDArray[np.complex128] | complex:
         raise ValueError(f"fresnel_e2_boersma: y must be >= 0, got {ya[ya < 0].ravel()[0]!r}")
     scalar = ya.ndim == 0
     ya = np.atleast_1d(ya)
+    fin = np.isfinite(ya)
+    yf = np.where(fin, ya, 0.0)
+    phase = np.cos(yf) - 1j * np.sin(yf)  # exp(-i y), y as given
+    return _out(_boersma(ya, phase), scalar)
+
+
+def _boersma(ya: NDArray[np.float64], phase: NDArray[np.complex128]) -> NDArray[np.complex128]:
+    """Beck & Longuski Eqs. 60-61 at y = ya >= 0, with exp(-i y) supplied as ``phase``."""
     out = np.full(ya.shape, np.nan + 1j * np.nan, dtype=np.complex128)
     small = ya <= 4.0
     large = ya > 4.0
@@ -645,17 +653,17 @@ def fresnel_e2_boersma(y: ArrayLike) -> NDArray[np.complex128] | complex:
         for n in range(11, -1, -1):
             p = p * t + _BOERSMA_AB[n]
         # Beck & Longuski Eq. 60
-        out[small] = np.exp(-1j * ya[small]) * p * np.sqrt(t)
+        out[small] = phase[small] * p * np.sqrt(t)
     if large.any():
         yl = ya[large]
         t = 4.0 / yl
         p = np.zeros(t.shape, dtype=np.complex128)
         for n in range(11, -1, -1):
             p = p * t + _BOERSMA_CD[n]
-        ph = np.where(np.isinf(yl), 0.0, np.exp(-1j * np.where(np.isinf(yl), 0.0, yl)))
+        ph = np.where(np.isinf(yl), 0.0, phase[large])
         # Beck & Longuski Eq. 61
         out[large] = (0.5 - 0.5j) + ph * p * np.sqrt(t)
-    return _out(out, scalar)
+    return out
 
 
 def fresnel_e_boersma(x: ArrayLike) -> NDArray[np.complex128] | complex:
@@ -670,9 +678,15 @@ def fresnel_e_boersma(x: ArrayLike) -> NDArray[np.complex128] | complex:
     -------
     ndarray of complex128 (or complex for scalar input)
         Approximation of E(x); see :func:`fresnel_e2_boersma` for its error.
+        The factor exp(-i y), y = pi x^2/2, is taken from
+        :func:`exp_i_pi_half_sq` (exact phase), so the error is Boersma's
+        alone, also at |x| ~ 1e8 where the rounded y would be off by ~1 rad.
     """
     xa = _as_float_array(x)
+    scalar = xa.ndim == 0
+    xa = np.atleast_1d(xa)
     with np.errstate(over="ignore"):
         y = 0.5 * np.pi * xa * xa
+    phase = np.where(np.isfinite(xa), exp_i_pi_half_sq(np.where(np.isfinite(xa), xa, 0.0)), np.nan)
     # Beck & Longuski Eq. 59 (E odd)
-    return np.sign(xa) * fresnel_e2_boersma(y)
+    return _out(np.sign(xa) * _boersma(y, phase), scalar)
