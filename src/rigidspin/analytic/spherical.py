@@ -63,6 +63,11 @@ __all__ = ["sphere_attitude", "sphere", "frame_K"]
 _SZ = np.array([[1.0, 0.0], [0.0, -1.0]], dtype=complex)
 _SX = np.array([[0.0, 1.0], [1.0, 0.0]], dtype=complex)
 _TWO_PI = 2.0 * np.pi
+#: beyond this k = |gamma|/sqrt(U) the 1/x expansion needs X ~ 0.1 k^2 > 1e4
+_K_ASYM_MAX = 300.0
+#: torque-free switch: if U t^2 / 2 (the largest rotation the torque can add) is
+#: below this (rad), R0 expm(skew(omega0) t) is exact to rounding
+TORQUE_FREE_THRESHOLD = 2.0**-54
 
 
 # --------------------------------------------------------------------------
@@ -176,6 +181,8 @@ def _asym_coeffs(k, nmax=400):
         gp = g[-1]
         f.append(k * (1j * mu - 2 * n + 1) * gp / (4 * n))
         g.append((mu + 2j * n) * (1j * mu - 2 * n + 1) * gp / (2 * n))
+        if abs(g[-1]) > 1e250 or abs(f[-1]) > 1e250:
+            break
     return np.array(f), np.array(g)
 
 
@@ -183,12 +190,16 @@ def _asym_plan(k):
     """Radius X(k) and number of terms for the asymptotic expansion at |x| >= X.
 
     Chosen so that the smallest term is < 1e-17 while the largest term stays
-    <= 4 (no cancellation beyond a couple of bits).
+    <= 4 (no cancellation beyond a couple of bits).  X grows like ~0.1 k^2
+    (k = 20: X = 44); for k > _K_ASYM_MAX no expansion is used (X = inf) and
+    the whole range is Taylor-stepped.
     """
+    if k > _K_ASYM_MAX:
+        return np.inf, 0
     f, g = _asym_coeffs(k)
-    mag = np.maximum(np.abs(f), np.abs(g))
     X = 8.0
-    while True:
+    while X < 1e8:
+        mag = np.maximum(np.abs(f), np.abs(g) / X)
         logt = np.log(mag + 1e-300) - 2 * np.arange(mag.size) * np.log(X)
         small = np.nonzero(logt < np.log(1e-17))[0]
         if small.size:
@@ -198,6 +209,7 @@ def _asym_plan(k):
             ):
                 return X, nt + 1
         X *= 1.1
+    return np.inf, 0  # pragma: no cover - k <= _K_ASYM_MAX always succeeds
 
 
 def _asym_fund(x, k, nt, theta_red):
@@ -231,71 +243,117 @@ def _inv_su2(F):
     return np.conj(np.swapaxes(F, -1, -2)) / det[..., None, None]
 
 
-class _Chi:
-    """Global fundamental matrix F(x) of (*), evaluable at any real x.
+def _node_offsets(xa, db, k):
+    """Taylor-step node offsets d (from 0 to db inclusive) about x = xa + d."""
+    ds = [0.0]
+    d = 0.0
+    sg = 1.0 if db > 0 else -1.0
+    tol = 1e-13 * max(abs(db), 1e-300)
+    while sg * (db - d) > tol:
+        h = min(_step_size(xa + d, k), sg * (db - d))
+        d = db if sg * (db - (d + sg * h)) <= tol else d + sg * h
+        ds.append(d)
+    return np.array(ds)
 
-    F = Phi_+ (asymptotic) for x >= X; Taylor-stepped from X for |x| < X;
-    Phi_-(x) N for x <= -X.  Middle nodes are built lazily over [lo, X].
+
+def _stepped(xa, ds, Fa, k):
+    """Fundamental matrices at ``x = xa + ds`` (``ds[0] = 0``, where F = Fa)."""
+    n = ds.size - 1
+    Fs = np.empty((ds.size, 2, 2), complex)
+    Fs[0] = Fa
+    if n:
+        T = _taylor_step(np.broadcast_to(np.eye(2, dtype=complex), (n, 2, 2)),
+                         xa + ds[:-1], np.diff(ds), k)
+        for j in range(n):
+            Fs[j + 1] = T[j] @ Fs[j]
+    return Fs
+
+
+class _Chi:
+    """A fundamental matrix F(x) of (*) on the x-range of one call.
+
+    F = Phi_+ (asymptotic) for x >= X and Phi_- N for x <= -X; in between
+    Taylor-stepped nodes over the part of [-X, X] the call needs (so the cost
+    is bounded by the middle region, and by the phase actually swept when all
+    points lie inside it).  Any fundamental matrix gives the same propagator
+    ``F(x1) F(x0)^-1``.  Points are given as ``s = s_hi + s_lo`` (rad/s,
+    ``x = s / sqrt(U)``); inside the middle region they are located by their
+    offset from an anchor, formed in double-double, so that tiny x-ranges far
+    from x = 0 (weak torques) keep full relative accuracy.
     """
 
-    def __init__(self, k, r0, U):
+    def __init__(self, k, U, s_hi, s_lo):
         self.k = float(k)
-        self.r0 = float(r0)
         self.U = float(U)
+        self.sq = np.sqrt(self.U)
         self.X, self.nt = _asym_plan(self.k)
         self.mu = 0.25 * self.k**2
-        self._nodes = None
-        self._N = None
-
-    def _build_nodes(self):
         k, X = self.k, self.X
-        xs = [X]
-        Fs = [_asym_fund(np.array([X]), k, self.nt, self._theta_x(np.array([X])))[0]]
-        x = X
-        while x > -X:
-            h = _step_size(x, k)
-            h = min(h, x + X)
-            Fn = _taylor_step(Fs[-1][None], np.array([x]), np.array([-h]), k)[0]
-            x = x - h
-            if abs(x + X) < 1e-12 * X:
-                x = -X
-            xs.append(x)
-            Fs.append(Fn)
-        self._nodes = (np.array(xs[::-1]), np.array(Fs[::-1]))
-        Fm = _asym_fund(np.array([-X]), k, self.nt, self._theta_x(np.array([-X])))[0]
-        self._N = _inv_su2(Fm) @ self._nodes[1][0]
+        x = (s_hi + s_lo) / self.sq
+        lo, hi = float(np.min(x)), float(np.max(x))
+        self._N = np.eye(2, dtype=complex)
+        self._nodes = None
+        if (hi >= X and lo >= X) or (hi <= -X and lo <= -X):
+            return  # one asymptotic side only
+        if hi >= X:
+            self._anchor = (X * self.sq, 0.0, X)
+            ds = _node_offsets(X, max(lo, -X) - X, k)
+            Fs = _stepped(X, ds, self._phi(X), k)
+            if lo <= -X:
+                self._N = _inv_su2(self._phi(-X)) @ Fs[-1]
+        elif lo <= -X:
+            self._anchor = (-X * self.sq, 0.0, -X)
+            ds = _node_offsets(-X, hi + X, k)
+            Fs = _stepped(-X, ds, self._phi(-X), k)
+        else:
+            # anchor at the last point (the initial state, t = 0)
+            self._anchor = (float(s_hi[-1]), float(s_lo[-1]), float(x[-1]))
+            xa = float(x[-1])
+            d = self._offset(s_hi, s_lo)
+            I2 = np.eye(2, dtype=complex)
+            up = _node_offsets(xa, max(float(d.max()), 0.0), k)
+            dn = _node_offsets(xa, min(float(d.min()), 0.0), k)
+            Fu, Fd = _stepped(xa, up, I2, k), _stepped(xa, dn, I2, k)
+            ds = np.concatenate([dn[::-1], up[1:]])
+            Fs = np.concatenate([Fd[::-1], Fu[1:]])
+        order = np.argsort(ds)
+        self._nodes = (ds[order], Fs[order])
 
-    def _theta_x(self, x):
-        x = np.asarray(x, dtype=float)
-        return np.mod(0.25 * x * x + self.mu * np.log(np.abs(x)), _TWO_PI)
+    def _offset(self, s_hi, s_lo):
+        ah, al, _ = self._anchor
+        dh, dl = _dd_add(s_hi, s_lo, -ah, -al)
+        return (dh + dl) / self.sq
 
-    def F_at(self, s_hi, s_lo=None):
-        """F at x = s / sqrt(U); ``s`` physical (rad/s), for accurate phases."""
+    def _phi(self, x):
+        th = np.mod(0.25 * x * x + self.mu * np.log(abs(x)), _TWO_PI)
+        return _asym_fund(np.array([x]), self.k, self.nt, np.array([th]))[0]
+
+    def F_at(self, s_hi, s_lo):
+        """F at ``x = (s_hi + s_lo) / sqrt(U)`` (s in rad/s, double-double)."""
         s_hi = np.atleast_1d(np.asarray(s_hi, dtype=float))
-        s_lo = np.zeros_like(s_hi) if s_lo is None else np.atleast_1d(s_lo)
-        sq = np.sqrt(self.U)
-        x = (s_hi + s_lo) / sq
+        s_lo = np.atleast_1d(np.asarray(s_lo, dtype=float))
+        x = (s_hi + s_lo) / self.sq
         out = np.empty(x.shape + (2, 2), complex)
         pos = x >= self.X
         neg = x <= -self.X
         mid = ~(pos | neg)
         for sel in (pos, neg):
             if np.any(sel):
+                # Theta = s^2/(4U) + mu ln|x|, reduced mod 2 pi in double-double
                 qh, ql = _dd_mul(s_hi[sel], s_lo[sel], s_hi[sel], s_lo[sel])
                 qh, ql = _dd_div_d(qh, ql, 4.0 * self.U)
                 th = _reduce_phase(*_dd_add(qh, ql, self.mu * np.log(np.abs(x[sel])), 0.0))
                 out[sel] = _asym_fund(x[sel], self.k, self.nt, th)
-        if np.any(neg) or np.any(mid):
-            if self._nodes is None:
-                self._build_nodes()
         if np.any(neg):
             out[neg] = out[neg] @ self._N
         if np.any(mid):
-            xn, Fn = self._nodes
-            xm = x[mid]
-            j = np.clip(np.searchsorted(xn, xm), 1, xn.size - 1)
-            j = np.where(np.abs(xn[j - 1] - xm) < np.abs(xn[j] - xm), j - 1, j)
-            out[mid] = _taylor_step(Fn[j], xn[j], xm - xn[j], self.k)
+            dn, Fn = self._nodes
+            dm = self._offset(s_hi[mid], s_lo[mid])
+            j = np.clip(np.searchsorted(dn, dm), 0, dn.size - 1)
+            jm = np.maximum(j - 1, 0)
+            j = np.where(np.abs(dn[jm] - dm) < np.abs(dn[j] - dm), jm, j)
+            xa = self._anchor[2]
+            out[mid] = _taylor_step(Fn[j], xa + dn[j], dm - dn[j], self.k)
         return out
 
 
@@ -373,8 +431,9 @@ def sphere_attitude(
     wd = np.asarray(omega_dot, dtype=float).reshape(3)
     R0m = np.eye(3) if R0 is None else np.asarray(R0, dtype=float).reshape(3, 3)
     U = float(np.linalg.norm(wd))
-    if U == 0.0:
-        # torque-free: Romano Eq. 6 is exact for constant omega
+    if 0.5 * U * float(np.max(t1 * t1)) <= TORQUE_FREE_THRESHOLD:
+        # torque-free (Romano Thm 5 for the sphere): Romano Eq. 6 is exact for
+        # constant omega; the neglected torque adds at most U t^2 / 2 rad
         wn = float(np.linalg.norm(w0))
         if wn == 0.0:
             E = np.broadcast_to(np.eye(3), (t1.size, 3, 3)).copy()
@@ -396,11 +455,11 @@ def sphere_attitude(
     else:
         sq = np.sqrt(U)
         k = g / sq
-        chi = _Chi(k, r0, U)
-        ph, pl = _two_prod(U, t1)
-        s_hi, s_lo = _dd_add(r0, 0.0, ph, pl)  # s = r0 + U t
-        F1 = chi.F_at(s_hi, s_lo)
-        F0 = chi.F_at(np.array([r0]))
+        ph, pl = _two_prod(U, np.append(t1, 0.0))
+        s_hi, s_lo = _dd_add(r0, 0.0, ph, pl)  # s = r0 + U t (last entry: t = 0)
+        chi = _Chi(k, U, s_hi, s_lo)
+        Fall = chi.F_at(s_hi, s_lo)
+        F1, F0 = Fall[:-1], Fall[-1]
         Wchi = F1 @ _inv_su2(F0)
         # undo the phase of gamma: psi = D chi, D = diag(e^{-i phi/2}, e^{i phi/2})
         phi = np.angle(gam)
