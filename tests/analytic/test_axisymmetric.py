@@ -13,7 +13,6 @@ import numpy as np
 import pytest
 
 from rigidspin.analytic import axisymmetric as ax
-from rigidspin.analytic import spherical
 from rigidspin.numerical import propagate
 from rigidspin.rotations import (
     axis_angle_dcm,
@@ -29,11 +28,8 @@ ATT_TOL = 1e-10 * RAD  # attitude vs DOP853 rtol 1e-13 over >= 100 revolutions
 OMEGA_TOL = 1e-12  # relative to max |omega| over the run
 N_REV = 100
 
-# The sphere primitive may still be the temporary integrating stub (untracked,
-# see the module docstring of rigidspin.analytic.spherical); with it, huge-t
-# evaluations of Theorems 2-4 would take hours, so those checks use a shorter t.
-REAL_SPHERE = "STUB" not in (spherical.__doc__ or "")
-T_BIG = 1.0e6 if REAL_SPHERE else 40.0
+T_BIG = 1.0e6  # s, horizon of the flow and residual checks (slow spin-up cases)
+T_LOWK = 1.0e4  # s, the same for the small-k cases (their rates grow as U t)
 
 
 def random_rotation(rng):
@@ -84,29 +80,57 @@ def run_theorem5(seed, shape):
     return check_against(t, omega, R, ref)
 
 
-def run_theorem2(seed, shape, sense):
+def sphere_k(wbar0, u):
+    """|wbar0 x u|: Romano's transverse rate |p0 - i q0| in the torque frame K (Eq. 19)."""
+    return float(np.linalg.norm(np.cross(wbar0, u / np.linalg.norm(u))))
+
+
+def horizon(w0, U):
+    """>= 100 revolutions: N_REV at the initial rate, or fewer seconds once U t^2/2 >= N_REV 2 pi."""
+    T = span(w0)
+    return T if U == 0.0 else min(T, np.sqrt(2.0 * N_REV * 2.0 * np.pi / U))
+
+
+# k = |gamma| / sqrt(U) (|gamma| = the sphere's rate across the torque, U = |torque| / I)
+# is the one parameter of the virtual-sphere problem (spherical.py). k=None: a slow
+# spin-up whose torque changes the rates by O(1) over 100 revolutions (large k,
+# typically 10..100); a number: the torque is set to give that k.
+
+
+def run_theorem2(seed, shape, sense, k=None):
     rng = np.random.default_rng(seed)
     I, I3 = random_body(rng, shape)
     w0 = random_omega(rng)
     R0 = random_rotation(rng)
-    T = span(w0)
-    # axial torque aligned with (+1) or against (-1) the spin r0; against with
-    # factor 2 drives r through zero and reverses the spin
-    M3 = sense * np.sign(w0[2]) * rng.uniform(0.5, 2.0) * I3 * abs(w0[2]) / T
+    # axial torque aligned with (+1) or against (-1) the spin r0; against, it drives
+    # r through zero and reverses the spin
+    if k is None:
+        T = span(w0)
+        M3 = sense * np.sign(w0[2]) * rng.uniform(0.5, 2.0) * I3 * abs(w0[2]) / T
+    else:
+        U = (np.hypot(w0[0], w0[1]) / k) ** 2
+        M3 = sense * np.sign(w0[2]) * I * U
+        T = horizon(w0, U)
     t = np.linspace(0.0, T, 37)
     omega, R = ax.theorem2(t, I, I3, M3, w0, R0)
     ref = propagate(t, (I, I, I3), w0, torque=[0.0, 0.0, M3], R0=R0, rtol=1e-13)
     return check_against(t, omega, R, ref)
 
 
-def run_theorem3(seed, shape):
+def run_theorem3(seed, shape, k=None):
     rng = np.random.default_rng(seed)
     I, I3 = random_body(rng, shape)
     w0 = random_omega(rng)
     R0 = random_rotation(rng)
-    T = span(w0)
-    m = rng.uniform(0.5, 2.0) * I * np.linalg.norm(w0) / T
     phase = rng.uniform(-np.pi, np.pi)
+    if k is None:
+        T = span(w0)
+        m = rng.uniform(0.5, 2.0) * I * np.linalg.norm(w0) / T
+    else:
+        wbar0 = np.array([w0[0], w0[1], I3 / I * w0[2]])  # Romano Eq. 32
+        U = (sphere_k(wbar0, np.array([np.cos(phase), np.sin(phase), 0.0])) / k) ** 2
+        m = I * U
+        T = horizon(w0, U)
     rate = ax.theorem3_rate(I, I3, w0[2])
     t = np.linspace(0.0, T, 37)
     omega, R = ax.theorem3(t, I, I3, m, phase, w0, R0)
@@ -114,13 +138,19 @@ def run_theorem3(seed, shape):
     return check_against(t, omega, R, ref)
 
 
-def run_theorem4(seed, shape):
+def run_theorem4(seed, shape, k=None):
     rng = np.random.default_rng(seed)
     I, I3 = random_body(rng, shape)
     w0 = random_omega(rng, r0=0.0)
     R0 = random_rotation(rng)
-    T = span(w0)
-    M1, M2 = rng.normal(size=2) * I * np.linalg.norm(w0) / T
+    d = rng.normal(size=2)
+    if k is None:
+        T = span(w0)
+        M1, M2 = d * I * np.linalg.norm(w0) / T
+    else:
+        U = (sphere_k(w0, np.array([d[0], d[1], 0.0])) / k) ** 2
+        M1, M2 = d / np.hypot(*d) * I * U
+        T = horizon(w0, U)
     t = np.linspace(0.0, T, 37)
     omega, R = ax.theorem4(t, I, I3, M1, M2, w0, R0)
     ref = propagate(t, (I, I, I3), w0, torque=[M1, M2, 0.0], R0=R0, rtol=1e-13)
@@ -132,30 +162,35 @@ def test_theorem5_matches_integration(seed, shape):
     run_theorem5(seed, shape)
 
 
-@pytest.mark.parametrize("seed,shape,sense", [(21, "oblate", +1), (22, "prolate", -1)])
-def test_theorem2_matches_integration(seed, shape, sense):
-    run_theorem2(seed, shape, sense)
+@pytest.mark.parametrize(
+    "seed,shape,sense,k",
+    [(21, "oblate", +1, None), (22, "prolate", -1, None), (23, "prolate", +1, 2.5),
+     (24, "oblate", -1, 1.5)],
+)
+def test_theorem2_matches_integration(seed, shape, sense, k):
+    run_theorem2(seed, shape, sense, k)
 
 
-@pytest.mark.parametrize("seed,shape", [(31, "prolate")])
-def test_theorem3_matches_integration(seed, shape):
-    run_theorem3(seed, shape)
+@pytest.mark.parametrize("seed,shape,k", [(31, "prolate", None), (32, "oblate", 3.0)])
+def test_theorem3_matches_integration(seed, shape, k):
+    run_theorem3(seed, shape, k)
 
 
-@pytest.mark.parametrize("seed,shape", [(41, "oblate")])
-def test_theorem4_matches_integration(seed, shape):
-    run_theorem4(seed, shape)
+@pytest.mark.parametrize("seed,shape,k", [(41, "oblate", None), (42, "prolate", 2.0)])
+def test_theorem4_matches_integration(seed, shape, k):
+    run_theorem4(seed, shape, k)
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(100, 106))
 @pytest.mark.parametrize("shape", ["oblate", "prolate"])
-def test_sweep_matches_integration(seed, shape):
+@pytest.mark.parametrize("k", [None, 0.7, 4.0])
+def test_sweep_matches_integration(seed, shape, k):
     run_theorem5(seed, shape)
-    run_theorem2(seed, shape, +1)
-    run_theorem2(seed + 1000, shape, -1)
-    run_theorem3(seed, shape)
-    run_theorem4(seed, shape)
+    run_theorem2(seed, shape, +1, k)
+    run_theorem2(seed + 1000, shape, -1, k)
+    run_theorem3(seed, shape, k)
+    run_theorem4(seed, shape, k)
 
 
 def test_theorem3_phase_zero_is_romano_eq47():
@@ -241,22 +276,40 @@ def test_theorem5_angular_momentum_conserved_at_large_t():
 
 
 def _theorem_cases():
-    """(name, callable(t, omega0, R0, tshift) -> (omega, R), inertia, torque fn) cases."""
+    """(id, name, I, I3, omega0, R0, torque kwargs, horizon T) for the large-t checks.
+
+    "slow": torques that change the rates by O(1) over T_BIG = 1e6 s (large k);
+    "lowk": torques with k = |gamma|/sqrt(U) = 2.5 (see run_theorem2), over T_LOWK.
+    """
     rng = np.random.default_rng(9)
     cases = []
     for shape in ("oblate", "prolate"):
         I, I3 = random_body(rng, shape)
         w0 = random_omega(rng)
         R0 = random_rotation(rng)
-        cases.append(("theorem5", shape, I, I3, w0, R0, dict()))
-        # small torques so that the rates stay O(1) rad/s up to T_BIG
-        cases.append(("theorem2", shape, I, I3, w0, R0, dict(M3=-1.5 * I3 * w0[2] / T_BIG)))
-        cases.append(("theorem3", shape, I, I3, w0, R0,
-                      dict(magnitude=0.7 * I / T_BIG, phase=rng.uniform(-3, 3))))
         w4 = w0.copy()
         w4[2] = 0.0
-        cases.append(("theorem4", shape, I, I3, w4, R0,
-                      dict(M1=0.4 * I / T_BIG, M2=-0.3 * I / T_BIG)))
+        cases.append((f"theorem5-{shape}", "theorem5", I, I3, w0, R0, dict(), T_BIG))
+        # slow spin-up: rates stay O(1) rad/s up to T_BIG
+        cases.append((f"theorem2-{shape}-slow", "theorem2", I, I3, w0, R0,
+                      dict(M3=-1.5 * I3 * w0[2] / T_BIG), T_BIG))
+        cases.append((f"theorem3-{shape}-slow", "theorem3", I, I3, w0, R0,
+                      dict(magnitude=0.7 * I / T_BIG, phase=rng.uniform(-3, 3)), T_BIG))
+        cases.append((f"theorem4-{shape}-slow", "theorem4", I, I3, w4, R0,
+                      dict(M1=0.4 * I / T_BIG, M2=-0.3 * I / T_BIG), T_BIG))
+        # k = 2.5
+        k = 2.5
+        U = (np.hypot(w0[0], w0[1]) / k) ** 2
+        cases.append((f"theorem2-{shape}-lowk", "theorem2", I, I3, w0, R0,
+                      dict(M3=-np.sign(w0[2]) * I * U), T_LOWK))
+        phase = rng.uniform(-3, 3)
+        u = np.array([np.cos(phase), np.sin(phase), 0.0])
+        U = (sphere_k(np.array([w0[0], w0[1], I3 / I * w0[2]]), u) / k) ** 2
+        cases.append((f"theorem3-{shape}-lowk", "theorem3", I, I3, w0, R0,
+                      dict(magnitude=I * U, phase=phase), T_LOWK))
+        U = (sphere_k(w4, np.array([0.8, -0.6, 0.0])) / k) ** 2
+        cases.append((f"theorem4-{shape}-lowk", "theorem4", I, I3, w4, R0,
+                      dict(M1=0.8 * I * U, M2=-0.6 * I * U), T_LOWK))
     return cases
 
 
@@ -287,12 +340,12 @@ def _torque(name, t, I, I3, kw):
     return np.zeros(3)
 
 
-@pytest.mark.parametrize("case", _theorem_cases(), ids=lambda c: f"{c[0]}-{c[1]}")
+@pytest.mark.parametrize("case", _theorem_cases(), ids=lambda c: c[0])
 def test_flow_property(case):
     """Restarting from the state at t1 reproduces the direct solution at t2."""
-    name, shape, I, I3, w0, R0, kw = case
+    _, name, I, I3, w0, R0, kw, T = case
     kw = dict(kw, r0_orig=w0[2])
-    t1, t2 = 0.6 * T_BIG, T_BIG
+    t1, t2 = 0.6 * T, T
     w1, R1 = _evaluate(name, t1, I, I3, w0, R0, kw)
     w2, R2 = _evaluate(name, t2, I, I3, w0, R0, kw)
     w2r, R2r = _evaluate(name, t2 - t1, I, I3, w1, R1, kw, t_origin=t1)
@@ -305,27 +358,27 @@ def test_flow_property(case):
     assert np.abs(w2 - w2r).max() <= tol_att * wmax + 50 * EPS * wmax
 
 
-@pytest.mark.parametrize("case", _theorem_cases(), ids=lambda c: f"{c[0]}-{c[1]}")
+@pytest.mark.parametrize("case", _theorem_cases(), ids=lambda c: c[0])
 def test_ode_residual_at_large_t(case):
-    """Euler's equations (Romano Eq. 3) and Eq. 4 by central differences at t ~ T_BIG."""
-    name, shape, I, I3, w0, R0, kw = case
+    """Euler's equations (Romano Eq. 3) and Eq. 4 by central differences at t = 0.9 T."""
+    _, name, I, I3, w0, R0, kw, T = case
     kw = dict(kw, r0_orig=w0[2])
-    tc = float(np.round(0.9 * T_BIG))  # integer: tc +- 2**-14 are exact doubles
-    h = 2.0**-14
+    tc = float(np.round(0.9 * T))  # integer < 2**20: tc +- h (a power of 2) are exact
+    w = _evaluate(name, tc, I, I3, w0, R0, kw)[0]
+    Iv = np.array([I, I, I3])
+    M = _torque(name, tc, I, I3, kw)
+    rhs = (M + np.cross(Iv * w, w)) / Iv  # Romano Eq. 3 with I1 = I2 = I
+    W = np.linalg.norm(w) + np.sqrt(np.linalg.norm(rhs))  # rate scale, rad/s
+    h = 2.0 ** np.round(np.log2(1e-3 / W))  # h W ~ 1e-3
     t = np.array([tc - h, tc, tc + h])
     omega, R = _evaluate(name, t, I, I3, w0, R0, kw)
-    Iv = np.array([I, I, I3])
-    w = omega[1]
-    M = _torque(name, tc, I, I3, kw)
-    # Romano Eq. 3 with I1 = I2 = I
-    rhs = (M + np.cross(Iv * w, w)) / Iv
+    assert np.array_equal(omega[1], w)
+    # central differences: truncation ~ (h W)^2 relative, round-off ~ eps / h
     fd = (omega[2] - omega[0]) / (2 * h)
-    wn = np.linalg.norm(w)
-    tol = 1e-8 * (wn + wn**3 + np.linalg.norm(rhs))
-    assert np.abs(fd - rhs).max() <= tol
+    assert np.abs(fd - rhs).max() <= (h * W) ** 2 * W**2 + 10 * EPS * W / h
     # Romano Eq. 4: dR_NB/dt = R_NB Omega(omega)
     dR = (R[2] - R[0]) / (2 * h)
-    assert np.abs(dR - R[1] @ skew(w)).max() <= tol
+    assert np.abs(dR - R[1] @ skew(w)).max() <= (h * W) ** 2 * W + 10 * EPS / h
 
 
 # ---------------------------------------------------------------------------
@@ -340,9 +393,9 @@ def test_initial_state_and_shapes():
     R0 = random_rotation(rng)
     for fn, w in [
         (lambda t, w: ax.theorem5(t, I, I3, w, R0), w0),
-        (lambda t, w: ax.theorem2(t, I, I3, 0.2, w, R0), w0),
-        (lambda t, w: ax.theorem3(t, I, I3, 0.2, 0.3, w, R0), w0),
-        (lambda t, w: ax.theorem4(t, I, I3, 0.2, -0.1, w, R0), w0 * [1, 1, 0]),
+        (lambda t, w: ax.theorem2(t, I, I3, 9.0, w, R0), w0),
+        (lambda t, w: ax.theorem3(t, I, I3, 9.0, 0.3, w, R0), w0),
+        (lambda t, w: ax.theorem4(t, I, I3, 9.0, -4.0, w, R0), w0 * [1, 1, 0]),
     ]:
         omega, R = fn(0.0, w)
         assert omega.shape == (3,) and R.shape == (3, 3)
