@@ -428,6 +428,8 @@ def test_refusals():
         ax.theorem2(1.0, 3.0, 2.0, 0.1, [0.1, 0.2])
     with pytest.raises(ValueError, match="finite"):
         ax.theorem5([0.0, np.nan], 3.0, 2.0, [0.1, 0.2, 0.3])
+    with pytest.raises(ValueError, match="too large"):
+        ax.theorem5([0.0, 1e17], 3.0, 2.0, [0.1, 0.2, 3.0])
 
 
 def test_theorem3_rate():
@@ -486,3 +488,48 @@ def test_classified_theorem_matches_integration():
     omega, R = ax.theorem3(t, I, I3, 0.2, 0.5, w0)
     ref = propagate(t, (I, I, I3), w0, torque_rotating=(0.2, rate, 0.5), rtol=1e-13)
     assert rotation_angle_between(R, ref.R_NB).max() <= 1e-11
+
+
+def test_degenerate_torques_reduce_to_theorem5():
+    """Theorem 2 with M3 = 0 and Theorem 3 with magnitude 0 are Theorem 5."""
+    rng = np.random.default_rng(13)
+    I, I3 = random_body(rng, "oblate")
+    w0 = random_omega(rng)
+    R0 = random_rotation(rng)
+    t = np.array([0.0, 3.0, 77.0, 1234.5])
+    w5, R5 = ax.theorem5(t, I, I3, w0, R0)
+    for w, R in (ax.theorem2(t, I, I3, 0.0, w0, R0), ax.theorem3(t, I, I3, 0.0, 0.4, w0, R0)):
+        assert np.abs(w - w5).max() <= 1e-15 * np.linalg.norm(w0)
+        assert rotation_angle_between(R, R5).max() <= 1e-12
+
+
+def test_theorem2_pure_spin_is_elementary():
+    """omega0 along sigma_3 and M3: R_NB = R0 rot_z(r0 t + M3/(2 I3) t^2)."""
+    I, I3 = 5.0, 8.0
+    r0, M3 = 0.4, -0.03
+    R0 = axis_angle_dcm(np.array([0.6, 0.0, 0.8]), 2.0)
+    t = np.array([0.0, 10.0, 100.0, 1000.0])
+    omega, R = ax.theorem2(t, I, I3, M3, [0.0, 0.0, r0], R0)
+    ang = r0 * t + 0.5 * M3 / I3 * t**2
+    expected = R0 @ axis_angle_dcm(np.array([0.0, 0.0, 1.0]), ang)
+    # the reference's angle carries a rounding error ~ ulp(|ang|) ~ 2e-13 rad at 1000 s
+    assert rotation_angle_between(R, expected).max() <= 1e-12
+    np.testing.assert_allclose(omega[:, 2], r0 + M3 / I3 * t, rtol=1e-15)
+    assert np.all(omega[:, :2] == 0.0)
+
+
+def test_solve_axisymmetric_dispatch():
+    I, I3 = 6.0, 9.0
+    w0 = np.array([0.3, 0.1, 0.8])
+    R0 = axis_angle_dcm(np.array([0.0, 1.0, 0.0]), 0.3)
+    t = np.array([0.0, 2.0, 9.0])
+    name, omega, R = ax.solve_axisymmetric(t, (I, I, I3), w0, torque=[0, 0, 0.5], R0=R0)
+    w2, R2 = ax.theorem2(t, I, I3, 0.5, w0, R0)
+    assert name == "theorem2" and np.array_equal(omega, w2) and np.array_equal(R, R2)
+    name, omega, R = ax.solve_axisymmetric(t, (I, I, I3), w0, R0=R0)
+    assert name == "theorem5"
+    name, omega, R = ax.solve_axisymmetric(t, (I, I, I), w0, torque=[0.1, 0.2, 0.3])
+    ref = propagate(t, (I, I, I), w0, torque=[0.1, 0.2, 0.3], rtol=1e-13)
+    assert name == "sphere" and rotation_angle_between(R, ref.R_NB).max() <= 1e-11
+    with pytest.raises(ValueError, match="matches none"):
+        ax.solve_axisymmetric(t, (I, I, I3), w0, torque=[0.1, 0.0, 0.2])

@@ -56,6 +56,7 @@ __all__ = [
     "theorem5",
     "classify",
     "why_not",
+    "solve_axisymmetric",
     "THEOREMS",
 ]
 
@@ -69,6 +70,7 @@ _SPLIT = 134217729.0  # 2**27 + 1
 _TWO_PI = 6.283185307179586  # 2 pi rounded to double
 _TWO_PI_D1 = 2.4492935982947064e-16  # 2 pi - _TWO_PI, rounded
 _TWO_PI_D2 = -5.989539619436679e-33  # 2 pi - _TWO_PI - _TWO_PI_D1, rounded
+_MAX_PHASE = 2.0**52  # rad; beyond, the multiple of 2 pi is no longer an exact double
 
 
 def _two_sum(a, b):
@@ -133,6 +135,12 @@ def _reduce_2pi(hi, lo):
     """
     hi = np.asarray(hi, dtype=float)
     lo = np.asarray(lo, dtype=float)
+    big = np.abs(hi).max(initial=0.0)
+    if not big < _MAX_PHASE:
+        raise ValueError(
+            f"phase angle {big:.3g} rad exceeds {_MAX_PHASE:.3g} rad: t is too large for the "
+            "attitude to be resolved in double precision"
+        )
     r1 = np.fmod(hi, _TWO_PI)  # exact
     n = np.rint((hi - r1) / _TWO_PI)  # hi = n * _TWO_PI + r1
     p, e = _two_prod(n, _TWO_PI_D1)
@@ -633,3 +641,75 @@ def why_not(
     matches the case.
     """
     return _diagnose(inertia, torque_body, torque_rotating, omega0, rtol)[1]
+
+
+def solve_axisymmetric(
+    t: ArrayLike,
+    inertia: ArrayLike,
+    omega0: ArrayLike,
+    *,
+    torque: ArrayLike | None = None,
+    torque_rotating: tuple[float, float, float] | None = None,
+    R0: ArrayLike | None = None,
+    rtol: float = 1e-12,
+) -> tuple[str, NDArray[np.float64], NDArray[np.float64]]:
+    """Run whichever of Romano's closed forms applies (see :func:`classify`).
+
+    Parameters
+    ----------
+    t : float or array_like, shape (N,)
+        Times, s.
+    inertia : array_like, shape (3,)
+        Principal moments ``I1, I2, I3``, kg m^2, symmetry axis 3.
+    omega0 : array_like, shape (3,)
+        Initial body rate, rad/s.
+    torque : array_like, shape (3,), optional
+        Constant body-fixed torque, N m.
+    torque_rotating : (magnitude, rate, phase), optional
+        Rotating transverse torque (N m, rad/s, rad).
+    R0 : array_like, shape (3, 3), optional
+        ``R_NB(0)``, body to inertial.
+    rtol : float
+        Tolerance of :func:`classify`. Components it treats as zero (a transverse
+        torque part for Theorem 2, an axial one for Theorem 4) are dropped, and
+        ``I = (I1 + I2)/2``: a near match costs an error of relative order ``rtol``.
+
+    Returns
+    -------
+    name : str
+        The theorem used (``"theorem2"`` .. ``"theorem5"`` or ``"sphere"``).
+    omega : ndarray, shape (N, 3)
+        Body rate, rad/s.
+    R_NB : ndarray, shape (N, 3, 3)
+        Attitude, body to inertial.
+
+    Raises
+    ------
+    ValueError
+        When none applies; the message is :func:`why_not`'s explanation.
+    """
+    name, why = _diagnose(inertia, torque, torque_rotating, omega0, rtol)
+    if name is None:
+        raise ValueError(why)
+    I1, I2, I3 = (float(v) for v in np.asarray(inertia, dtype=float))
+    I = 0.5 * (I1 + I2)
+    w0 = _omega0(omega0)
+    if name == "sphere":
+        from .spherical import sphere
+
+        if torque_rotating is not None:  # rate 0 (classify): a constant body torque
+            m, _, ph = (float(v) for v in torque_rotating)
+            torque = [m * np.cos(ph), m * np.sin(ph), 0.0]
+        M = np.zeros(3) if torque is None else np.asarray(torque, dtype=float)
+        omega, R = sphere(t, (I1 + I2 + I3) / 3.0, M, w0, R0)
+    elif name == "theorem5":
+        omega, R = theorem5(t, I, I3, w0, R0)
+    elif name == "theorem2":
+        omega, R = theorem2(t, I, I3, float(np.asarray(torque, dtype=float)[2]), w0, R0)
+    elif name == "theorem4":
+        M = np.asarray(torque, dtype=float)
+        omega, R = theorem4(t, I, I3, M[0], M[1], w0, R0)
+    else:
+        m, _, ph = (float(v) for v in torque_rotating)
+        omega, R = theorem3(t, I, I3, m, ph, w0, R0)
+    return name, omega, R
