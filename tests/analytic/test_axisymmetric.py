@@ -86,7 +86,7 @@ def sphere_k(wbar0, u):
 
 
 def horizon(w0, U):
-    """>= 100 revolutions: N_REV at the initial rate, or fewer seconds once U t^2/2 >= N_REV 2 pi."""
+    """>= 100 revolutions: N_REV at the initial rate, or less once U t^2 / 2 >= N_REV 2 pi."""
     T = span(w0)
     return T if U == 0.0 else min(T, np.sqrt(2.0 * N_REV * 2.0 * np.pi / U))
 
@@ -208,7 +208,8 @@ def test_theorem3_phase_zero_is_romano_eq47():
         axis=1,
     )
     # the naive f above carries a rounding error ~ulp(|f|) = 1.4e-14 rad at |f| ~ 81 rad
-    np.testing.assert_allclose(omega, expected, rtol=0, atol=4 * EPS * np.abs(f).max() * np.abs(expected).max())
+    tol = 4 * EPS * np.abs(f).max() * np.abs(expected).max()
+    np.testing.assert_allclose(omega, expected, rtol=0, atol=tol)
 
 
 # ---------------------------------------------------------------------------
