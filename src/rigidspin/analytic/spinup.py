@@ -66,8 +66,8 @@ __all__ = [
 ]
 
 #: An upper bound of ``sup_x |E(x)|`` over real x (the Cornu spiral's largest
-#: radius is 0.97438... at x = 1.2171...; checked against mpmath in the tests).
-FRESNEL_E_MAX = 0.975
+#: radius is 0.949056... at x = 1.20938...; checked against mpmath in the tests).
+FRESNEL_E_MAX = 0.9491
 
 
 class SpinupParameters(NamedTuple):
