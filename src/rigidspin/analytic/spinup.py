@@ -227,28 +227,41 @@ def _conj_if(z, flag):
     return np.conj(z) if flag else z
 
 
-def _chirp_solution(tau, tau0, rho, F, Om_init, phase0=0.0):
+def _chirp_solution(tau0, dtau, rho, F, Om_init, phase0=0.0):
     """Solution of ``Omega' - i rho tau Omega = F`` from ``Omega(tau0) = Om_init``.
 
     T&L Eq. 6 (erratum 4): ``Omega = e^{i rho tau^2/2} [Omega(tau0) e^{-i rho tau0^2/2}
     + F int_{tau0}^{tau} e^{-i rho u^2/2} du]``, with
-    ``int = sqrt(pi/|rho|) [E(x) - E(x0)]`` (conjugated if rho < 0), ``x = tau sqrt(|rho|/pi)``.
-    ``phase0`` (rad) multiplies the homogeneous part by ``e^{i phase0}``.
+    ``int = sqrt(pi/|rho|) [E(x) - E(x0)]`` (conjugated if rho < 0), ``x = tau sqrt(|rho|/pi)``,
+    ``tau = tau0 + dtau``. ``phase0`` (rad) multiplies the homogeneous part by ``e^{i phase0}``.
     For rho < 0 the conjugate equation has ``|rho|`` (conj(Omega)' - i|rho| tau conj(Omega)
     = conj(F)), which is how spin-down is "treated similarly" (T&L Sec. 3.1).
+
+    Evaluation (derived here for accuracy, same value as Eq. 6): with
+    ``theta = |rho| (tau^2 - tau0^2)/2 = |rho| dtau (2 tau0 + dtau)/2`` formed without
+    cancellation, and ``A(x) = [E(x) - sgn(x)(1-i)/2] e^{i pi x^2/2}`` (smooth,
+    ~ i/(pi x)), for x, x0 of one sign
+    ``e^{i pi x^2/2} [E(x) - E(x0)] = A(x) - A(x0) e^{i theta}``; no large phase is
+    subtracted, so small M3 (huge rho, x ~ x0) keeps full accuracy.
     """
     neg = rho < 0
     r = abs(rho)
     q = np.sqrt(r / np.pi)
+    tau = tau0 + dtau
     x = tau * q
     x0 = tau0 * q
     Fh = _conj_if(F, neg)
     Oh = _conj_if(Om_init * np.exp(1j * phase0), neg)
-    # e^{i |rho| tau^2/2} = conj(exp(-i pi x^2/2)), exact phase reduction in the helper
+    theta = 0.5 * r * dtau * (2.0 * tau0 + dtau)
+    e_th = np.exp(1j * theta)
+    # e^{+i pi x^2/2} = conj(exp(-i pi x^2/2)), exact phase reduction in the helper
     ph = np.conj(exp_i_pi_half_sq(x))
-    ph0 = exp_i_pi_half_sq(x0)
+    same = (np.sign(x) == np.sign(x0)) & (x != 0) & (x0 != 0)
+    A = fresnel_tail(x) * ph
+    A0 = complex(fresnel_tail(x0) * np.conj(exp_i_pi_half_sq(x0))) if x0 != 0 else 0j
+    forced = np.where(same, A - A0 * e_th, ph * (fresnel_e(x) - fresnel_e(x0)))
     # T&L Eq. 6
-    Omh = ph * (Oh * ph0 + (Fh / q) * _fresnel_diff(x, x0))
+    Omh = e_th * Oh + (Fh / q) * forced
     return _conj_if(Omh, neg)
 
 
@@ -301,7 +314,7 @@ def zero_order(
         # (e^{i nu0 t} - 1)/(i nu0) = t e^{i nu0 t/2} sinc(nu0 t/(2 pi)), finite at nu0 = 0
         Om = e * p.Omega_init + p.G * t1 * np.exp(0.5j * nu0 * t1) * np.sinc(nu0 * t1 / (2 * np.pi))
     else:
-        Om = _chirp_solution(tau, p.tau0, p.rho, p.F, p.Omega_init)
+        Om = _chirp_solution(p.tau0, dtau_t, p.rho, p.F, p.Omega_init)
     return _omega_out(Om, tau, p, scalar)
 
 
@@ -314,6 +327,7 @@ class _Canon(NamedTuple):
     """Canonical form: tau > 0, rho > 0 (see :func:`_canonical`)."""
 
     tau: NDArray  # |tau|, rad/s
+    dtau: NDArray  # tau - tau0 (canonical), rad/s
     tau0: float
     rho: float
     F: complex
@@ -359,6 +373,7 @@ def _canonical(t1, p: SpinupParameters, name: str) -> _Canon:
     neg = p.rho < 0
     return _Canon(
         tau=s3 * tau,
+        dtau=s3 * p.dtau_dt * t1,
         tau0=abs(p.tau0),
         rho=abs(p.rho),
         F=complex(_conj_if(s3 * p.F, neg)),
@@ -487,7 +502,7 @@ def first_order(
     w3h = _first_order_omega3(c, T, c.tau)
     # T&L Eq. 23 in Eq. 12 -> shifted Fresnel form, tau~ = tau + b_1,
     # gamma_0 = tau0^2 + b_1^2 - 2 b_3 (the homogeneous phase e^{i rho(b_3 + b_1 tau0)})
-    Omh = _chirp_solution(c.tau + T.b1, c.tau0 + T.b1, c.rho, c.F, c.Om,
+    Omh = _chirp_solution(c.tau0 + T.b1, c.dtau, c.rho, c.F, c.Om,
                           phase0=c.rho * (T.b3 + T.b1 * c.tau0))
     return _finish(c, Omh, w3h, p, scalar)
 
@@ -512,7 +527,7 @@ def first_order_simplified(
     T = _terms(c)
     w3h = c.tau + c.eps * (T.B0 * T.B0 * _h0(c, c.tau)).imag
     # T&L Eq. 25
-    Omh = _chirp_solution(c.tau + T.alpha0, c.tau0 + T.alpha0, c.rho, c.F, c.Om)
+    Omh = _chirp_solution(c.tau0 + T.alpha0, c.dtau, c.rho, c.F, c.Om)
     return _finish(c, Omh, w3h, p, scalar)
 
 
@@ -644,7 +659,7 @@ def first_order_error_estimate(
     db1 = abs(_terms(c2).b1 - T.b1)
     dtau = np.abs(c.tau - c.tau0)
     phi = c.rho * (db1 * dtau + abs(T.b2 * np.log(c.tau / c.tau0)) + abs(off))
-    Om = np.abs(_chirp_solution(c.tau + T.b1, c.tau0 + T.b1, c.rho, c.F, c.Om,
+    Om = np.abs(_chirp_solution(c.tau0 + T.b1, c.dtau, c.rho, c.F, c.Om,
                                 phase0=c.rho * off))
     e_tr = Om * np.minimum(2.0, phi) / min(p.sqrt_k1, p.sqrt_k2)
     phi0 = c.rho * abs(T.b1) * dtau + phi
