@@ -11,7 +11,7 @@ from __future__ import annotations
 import mpmath
 import numpy as np
 import pytest
-from scipy.integrate import quad, solve_ivp
+from scipy.integrate import quad, simpson, solve_ivp
 
 from rigidspin.analytic import spinup as S
 from rigidspin.analytic.spinup import (
@@ -280,6 +280,26 @@ def test_first_order_omega3_is_eq10_quadrature():
         assert abs(got - (tau + c.eps * val)) <= 1e-11
 
 
+def test_secular_coefficients_are_limits_of_eq10():
+    # b_1 (Eq. 22) and alpha_0 (Sec. 3.4) are lim (omega_3 - tau); b_0, b_1, b_2 the
+    # secular part of int (omega_3 - u) du (Eq. 22), here by Simpson on a fine grid.
+    p = spinup_parameters(I_TL, M_TL, W_TL)
+    t = np.array([0.0, 1e5])
+    c = S._canonical(t, p, "test")
+    T = S._terms(c)
+    tau_end = c.tau[-1]
+    assert abs(first_order(t, I_TL, M_TL, W_TL)[1, 2] - tau_end - T.b1) <= 5e-5
+    assert abs(first_order_simplified(t, I_TL, M_TL, W_TL)[1, 2] - tau_end - T.alpha0) <= 5e-5
+    tb = 2.0
+    u = np.linspace(c.tau0, tb, 200001)
+    val = simpson(S._first_order_omega3(c, T, u) - u, x=u)
+    secular = T.b0 + T.b1 * tb + T.b2 * np.log(tb)
+    # oscillating remainder ~ eps |r0| / (4 rho^2 tb^2) ~ 5e-6; b_3 instead of b_0 + b_2 ln
+    # would be off by |b_2 ln(tb/tau0)| = 2.7e-4
+    assert abs(val - secular) <= 3e-5
+    assert abs(T.b3 - (T.b0 + T.b2 * np.log(c.tau0))) <= 1e-15
+
+
 def test_h2_against_mpmath():
     p = spinup_parameters(I_TL, M_TL, W_TL)
     c = S._canonical(np.array([0.0, 100.0]), p, "test")
@@ -348,6 +368,26 @@ def test_first_order_error_estimate_right_order_of_magnitude():
     # measured on the example: running max of the error / estimate in 0.6-0.9
     run = np.maximum.accumulate(e1)[1:] / est[1:]
     assert 0.3 <= run.min() and run.max() <= 1.5
+
+
+def test_first_order_error_estimate_random_cases():
+    rng = np.random.default_rng(99)
+    t = np.linspace(0.0, 100.0, 201)
+    ratios = []
+    for _ in range(5):
+        I3 = rng.uniform(2000, 5000)
+        I1 = I3 * rng.uniform(0.6, 0.9)
+        I2 = max(I1 * rng.uniform(0.3, 0.7), I3 - I1 + 100.0)
+        I = np.array([I1, I2, I3])
+        w3, M3 = rng.uniform(0.3, 1.0), rng.uniform(5, 20)
+        M = np.array([*rng.normal(0, 0.05 * M3, 2), M3])
+        ang, mag = rng.uniform(0, 2 * np.pi), rng.uniform(0.1, 0.4) * w3 * I3 / I1
+        w0 = np.array([mag * np.cos(ang), 0.5 * mag * np.sin(ang) * I1 / I2, w3])
+        ref = propagate(t, I, w0, torque=M, model="full", rtol=1e-12).omega
+        e1 = err(first_order(t, I, M, w0), ref).max()
+        ratios.append(e1 / first_order_error_estimate(t, I, M, w0).max())
+    # an estimate, not a bound: measured max-error / max-estimate 0.4-1.0 on such cases
+    assert 0.25 <= min(ratios) and max(ratios) <= 1.5
 
 
 # --------------------------------------------------------------------------
