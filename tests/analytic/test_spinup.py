@@ -240,6 +240,17 @@ def test_first_order_spin_down():
     assert e1 <= 1.2e-4 and e1 < 0.4 * e0
 
 
+def test_first_order_least_inertia_axis():
+    # k1, k2 < 0 (axis 3 of least inertia): sqrt|k|, rho = -k I3/M3 (derived here)
+    I, M, w0 = np.array([3000.0, 2400.0, 1500.0]), np.array([0.2, -0.1, 8.0]), np.array([0.08, 0.1, 0.6])
+    t = np.linspace(0.0, 150.0, 301)
+    ref = propagate(t, I, w0, torque=M, model="full", rtol=1e-12).omega
+    e0 = err(zero_order(t, I, M, w0), ref).max()
+    e1 = err(first_order(t, I, M, w0), ref).max()
+    # measured: e0 = 7.5e-3, e1 = 6.8e-4 rad/s
+    assert e1 <= 1e-3 and e1 < 0.15 * e0
+
+
 def test_first_order_omega_solves_its_shifted_equation():
     # Eq. 23 in Eq. 11: Omega' = F + i rho (tau + b1) Omega, from
     # Omega(tau0) e^{i rho (b3 + b1 tau0)}; integrate that linear ODE (DOP853).

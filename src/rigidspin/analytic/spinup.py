@@ -714,7 +714,8 @@ def validity_warnings(
             f"T&L assume I3 > I1 >= I2 (spin about the axis of largest inertia); got "
             f"I = ({I1:g}, {I2:g}, {I3:g}) kg m^2"
             + (" (axis 3 is the axis of least inertia: the zero order is still the exact "
-               "solution of the spin-up model, but the first-order theory is untested there)."
+               "solution of the spin-up model; the first-order forms are extended there by "
+               "this library, not by the paper)."
                if p.sk < 0 else ".")
         )
     if M1**2 + M2**2 > M3**2:
