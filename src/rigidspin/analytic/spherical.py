@@ -358,6 +358,149 @@ class _Chi:
 
 
 # --------------------------------------------------------------------------
+# large k: the uniform adiabatic (superadiabatic WKB) solution of (*)
+# --------------------------------------------------------------------------
+def _adiabatic_polys(nmax=40):
+    """P_n(C) of the slow Riccati solution ``w = w0 + sum_n lam^-n S^(2n-1) P_n(C)``.
+
+    Derivation (this module; not in Romano): w = chi2/chi1 solves Romano's
+    Eq. 7 in the scaled form ``dw/dxi = i lam (1 - 2 xi w - w^2)``, ``xi = x/k``,
+    ``lam = k^2/2``.  With ``C = cos(theta) = xi/rho``, ``S = sin(theta) = 1/rho``,
+    ``rho = sqrt(1 + xi^2)``, the adiabatic root is ``w0 = tan(theta/2)`` and the
+    formal series in 1/lam has ``d_n = S^(2n-1) P_n(C)`` with
+    ``P_1 = -i (1 - C)/2`` and
+    ``P_n = [i(-(2n-3) C P_{n-1} + (1 - C^2) P_{n-1}') - sum_{j=1}^{n-1} P_j P_{n-j}] / 2``.
+    Even n: real; odd n: imaginary.  The phase correction
+    ``lam int d_2m dxi = lam int (1 - C^2)^(2m-2) P_2m(C) dC`` is a polynomial too.
+    """
+    from numpy.polynomial import polynomial as npp
+
+    Ps = [None, np.array([-0.5j, 0.5j])]
+    for n in range(2, nmax + 1):
+        q = Ps[n - 1]
+        t1 = -(2 * n - 3) * npp.polymulx(q)
+        t2 = npp.polymul([1.0, 0.0, -1.0], npp.polyder(q))
+        acc = np.zeros(1, complex)
+        for j in range(1, n):
+            acc = npp.polyadd(acc, npp.polymul(Ps[j], Ps[n - j]))
+        Ps.append(0.5 * npp.polysub(1j * npp.polyadd(t1, t2), acc))
+    Qs = {}
+    for m in range(1, nmax // 2 + 1):
+        integrand = npp.polymul(npp.polypow([1.0, 0.0, -1.0], 2 * m - 2), Ps[2 * m].real)
+        Qs[m] = npp.polyint(integrand)  # zero at C = 0
+    Cg = np.linspace(-1.0, 1.0, 801)
+    Sg = np.sqrt(1.0 - Cg**2)
+    mx = np.array([0.0] + [np.abs(Sg ** (2 * n - 1) * npp.polyval(Cg, Ps[n])).max()
+                           for n in range(1, nmax + 1)])
+    return Ps, Qs, mx
+
+
+_ADI = None
+#: k above which the adiabatic series (error ~ exp(-pi k^2/4)) is used
+_K_ADIABATIC = 10.0
+
+
+def _adiabatic_plan(k):
+    global _ADI
+    if _ADI is None:
+        _ADI = _adiabatic_polys()
+    Ps, Qs, mx = _ADI
+    lam = 0.5 * k * k
+    n = np.arange(mx.size)
+    terms = mx * np.exp(-n * np.log(lam))
+    small = np.nonzero((terms < 1e-17) & (n > 0))[0]
+    if not small.size:  # pragma: no cover - k >= _K_ADIABATIC
+        raise RuntimeError("adiabatic series does not converge for k = %g" % k)
+    nmax = int(small[0])
+    if nmax % 2:
+        nmax += 1
+    return lam, nmax
+
+
+def _adiabatic_frame(s, g, k):
+    """M(x) = [[a, -a conj(w)], [a w, a]] and the phase correction at s (rad/s).
+
+    ``theta = atan2(g, s)`` is the angle of omega from the torque axis; all
+    quantities depend on s, g only through C, S (no large intermediate numbers).
+    """
+    lam, nmax = _adiabatic_plan(k)
+    Ps, Qs, _ = _ADI
+    from numpy.polynomial import polynomial as npp
+
+    s = np.asarray(s, dtype=float)
+    E = np.hypot(s, g)
+    C = s / E
+    S = g / E
+    # w0 = tan(theta/2), without cancellation on either side
+    w0 = np.where(s >= 0, g / (E + s), (E - s) / g)
+    delta = np.zeros(s.shape, complex)
+    corr = np.zeros(s.shape)
+    S2 = S * S
+    Sp = S.copy()  # S^(2n-1)
+    il = 1.0 / lam
+    lp = il
+    for n in range(1, nmax + 1):
+        delta = delta + lp * Sp * npp.polyval(C, Ps[n])
+        if n % 2 == 0:
+            # lam * lam^-n int_0^C (1-C^2)^(n-2) P_n dC
+            corr = corr + lam * lp * npp.polyval(C, Qs[n // 2])
+        Sp = Sp * S2
+        lp = lp * il
+    w = w0 + delta
+    a = 1.0 / np.sqrt(1.0 + np.abs(w) ** 2)
+    M = np.empty(s.shape + (2, 2), complex)
+    M[..., 0, 0] = a
+    M[..., 0, 1] = -a * np.conj(w)
+    M[..., 1, 0] = a * w
+    M[..., 1, 1] = a
+    return M, corr
+
+
+def _half_angle_integral(s0, s1_hi, s1_lo, g, U, t):
+    """``J = (1/2) int_0^t |omega| dt'`` = ``(F(s1) - F(s0)) / (2U)``, stably.
+
+    ``F(s) = (s E + g^2 asinh(s/g)) / 2``, ``E = sqrt(s^2 + g^2)`` (the leading
+    adiabatic phase, ``(1/4)(x E_x + k^2 asinh(x/k))``).  Written without the
+    1/U cancellation (so that U -> 0 gives |omega0| t / 2):
+    ``s1 E1 - s0 E0 = (ds/2)[(E1+E0) + (s1+s0)^2/(E1+E0)]`` and, for s0 s1 > 0,
+    ``asinh(s1/g) - asinh(s0/g) = asinh(D)``, ``D = ds (s1+s0)/(s1 E0 + s0 E1)``.
+    """
+    s1 = s1_hi + s1_lo
+    E0 = np.hypot(s0, g)
+    E1 = np.hypot(s1, g)
+    sp = s1 + s0
+    Es = E1 + E0
+    term1 = 0.125 * t * (Es + sp * sp / Es)
+    same = s0 * s1 > 0
+    den = np.where(same, s1 * E0 + s0 * E1, 1.0)
+    DoverU = t * sp / den
+    D = U * DoverU
+    with np.errstate(invalid="ignore", divide="ignore"):
+        ratio = np.where(D == 0, 1.0, np.arcsinh(D) / np.where(D == 0, 1.0, D))
+    term2_same = 0.25 * g * g * ratio * DoverU
+    term2_diff = 0.25 * g * g * (np.arcsinh(s1 / g) - np.arcsinh(s0 / g)) / U
+    return term1 + np.where(same, term2_same, term2_diff)
+
+
+def _propagator_adiabatic(t, r0, g, U):
+    """W_chi(t) = F(x1) F(x0)^-1 from the adiabatic solution (k >= _K_ADIABATIC)."""
+    k = g / np.sqrt(U)
+    ph, pl = _two_prod(U, t)
+    s_hi, s_lo = _dd_add(r0, 0.0, ph, pl)
+    M1, c1 = _adiabatic_frame(s_hi + s_lo, g, k)
+    M0, c0 = _adiabatic_frame(np.array([r0]), g, k)
+    dphi = _half_angle_integral(r0, s_hi, s_lo, g, U, t) + (c1 - c0[0])
+    # reduce before exponentiating (J is accurate to a few ulp of itself)
+    dphi = np.mod(dphi, _TWO_PI)
+    e = np.exp(1j * dphi)
+    Dg = np.zeros(t.shape + (2, 2), complex)
+    Dg[..., 0, 0] = e
+    Dg[..., 1, 1] = np.conj(e)
+    M0h = np.conj(np.swapaxes(M0[0], -1, -2))
+    return M1 @ Dg @ M0h
+
+
+# --------------------------------------------------------------------------
 # frames and SU(2) -> DCM
 # --------------------------------------------------------------------------
 def frame_K(u: ArrayLike) -> NDArray[np.float64]:
@@ -455,12 +598,15 @@ def sphere_attitude(
     else:
         sq = np.sqrt(U)
         k = g / sq
-        ph, pl = _two_prod(U, np.append(t1, 0.0))
-        s_hi, s_lo = _dd_add(r0, 0.0, ph, pl)  # s = r0 + U t (last entry: t = 0)
-        chi = _Chi(k, U, s_hi, s_lo)
-        Fall = chi.F_at(s_hi, s_lo)
-        F1, F0 = Fall[:-1], Fall[-1]
-        Wchi = F1 @ _inv_su2(F0)
+        if k >= _K_ADIABATIC:
+            Wchi = _propagator_adiabatic(t1, r0, g, U)
+        else:
+            ph, pl = _two_prod(U, np.append(t1, 0.0))
+            s_hi, s_lo = _dd_add(r0, 0.0, ph, pl)  # s = r0 + U t (last entry: t = 0)
+            chi = _Chi(k, U, s_hi, s_lo)
+            Fall = chi.F_at(s_hi, s_lo)
+            F1, F0 = Fall[:-1], Fall[-1]
+            Wchi = F1 @ _inv_su2(F0)
         # undo the phase of gamma: psi = D chi, D = diag(e^{-i phi/2}, e^{i phi/2})
         phi = np.angle(gam)
         D = np.diag([np.exp(-0.5j * phi), np.exp(0.5j * phi)])
