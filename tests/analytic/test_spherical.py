@@ -226,3 +226,85 @@ def test_frame_K(u):
     RKB = frame_K(u)
     assert np.abs(RKB @ u - [0, 0, 1]).max() <= 1e-15
     assert orthonormality_error(RKB) <= 1e-15
+
+
+def _romano_w(t, p0, q0, r0, U, wk0):
+    """Romano Theorem 1, Eqs. 8-10, with c from w_k(0) by Moebius inversion (erratum 1)."""
+    from rigidspin.special.hyp1f1 import hyp1f1 as M
+
+    nu = -1 - 1j * (p0**2 + q0**2) / (4 * U)  # Eq. 10
+    pre = (1 + 1j) * np.sqrt(U) / (3 * (p0 - 1j * q0))  # Eq. 8
+
+    def parts(z):
+        # G(z, c) = (A + B c) / (D c + E), Eq. 9
+        z2 = z * z
+        A = 2 * M((3 - nu) / 2, 2.5, z2) * (nu - 1) * z2 - 3 * M((1 - nu) / 2, 1.5, z2)
+        B = 6 * M(1 - nu / 2, 1.5, z2) * nu * z
+        D = M(-nu / 2, 0.5, z2)
+        E = M((1 - nu) / 2, 1.5, z2) * z
+        return A, B, D, E
+
+    z0 = (1 + 1j) * r0 / (2 * np.sqrt(U))  # Eq. 10 at t = 0
+    A, B, D, E = parts(np.array(z0))
+    T = wk0 / pre - 6 * z0
+    # inverse of the Moebius map c -> w(0, c), in projective form c = cn / cd
+    # (c = infinity is needed for w_3(0) = 0 when r0 = 0)
+    cn, cd = A - T * E, T * D - B
+    z = (1 + 1j) * (r0 + U * t) / (2 * np.sqrt(U))
+    A, B, D, E = parts(z)
+    return pre * (6 * z + (A * cd + B * cn) / (D * cn + E * cd))
+
+
+@pytest.mark.parametrize("r0", [0.15, -0.3, 0.0])
+def test_romano_eq8_stereographic_variables(r0):
+    """Romano Eqs. 8-12 (via our hyp1f1) reproduce w_k(t) of sphere_attitude.
+
+    Identity initial attitude: w_1(0) = -i, w_2(0) = 1, w_3(0) = 0 (Eq. 12
+    inverted); the printed c_2, c_3 of Eq. 13 are replaced by the Moebius
+    inversion (papers' erratum 1), which also covers r0 = 0.
+    """
+    from rigidspin.rotations import stereographic_from_dcm
+
+    p0, q0, U = 0.3, -0.2, 0.02
+    t = np.linspace(0, 60, 13)
+    ws = stereographic_from_dcm(sphere_attitude(t, [p0, q0, r0], [0, 0, U]))
+    for kk, w0k in enumerate([-1j, 1.0, 0.0]):
+        w = _romano_w(t, p0, q0, r0, U, w0k)
+        # compare the points on the sphere (chordal distance), finite at any w
+        d = np.abs(w - ws[:, kk]) / np.sqrt((1 + np.abs(w) ** 2) * (1 + np.abs(ws[:, kk]) ** 2))
+        assert d.max() <= 1e-12, (kk, d.max())
+
+
+@pytest.mark.parametrize("k", [9.0, 12.0, 30.0])
+def test_routes_agree_at_the_switch(k, monkeypatch):
+    """Taylor/1-over-x route and the superadiabatic route, both forced, agree."""
+    import rigidspin.analytic.spherical as sp
+
+    U = 0.01
+    w0 = np.array([0.0, k * np.sqrt(U), -1.5])  # r0 < 0: crosses the middle
+    wd = np.array([0.0, 0.0, U])
+    t = np.linspace(0, 400, 41)
+    monkeypatch.setattr(sp, "_K_ADIABATIC", 1e9)
+    R_taylor = sp.sphere_attitude(t, w0, wd)
+    monkeypatch.setattr(sp, "_K_ADIABATIC", 0.0)
+    R_adi = sp.sphere_attitude(t, w0, wd)
+    angle = 0.5 * (np.linalg.norm(w0) + np.linalg.norm(w0 + wd * t[-1])) * t[-1]
+    assert rotation_angle_between(R_taylor, R_adi).max() <= 1e-13 * (1 + angle)
+
+
+@pytest.mark.parametrize("U", [1e-4, 1e-8])
+def test_weak_torque_long_horizon(U):
+    """Large k (weak torque): flow property and ODE residual up to t = 1e6 s."""
+    w0 = np.array([0.3, 0.1, -0.2])
+    wd = U * np.array([0.0, 0.6, 0.8])
+    for T in [1e4, 1e6]:
+        t1 = 0.37 * T
+        Ra, Rb = sphere_attitude(np.array([t1, T]), w0, wd)
+        Rc = sphere_attitude(T - t1, w0 + wd * t1, wd, Ra)
+        angle = np.linalg.norm(w0) * T + 0.5 * U * T * T
+        assert rotation_angle_between(Rb, Rc) <= 1e-13 * (1 + angle)
+        wT = w0 + wd * T
+        h = 2.0 ** np.floor(np.log2(1e-3 / np.linalg.norm(wT)))
+        R = sphere_attitude(T + h * np.array([-2.0, -1.0, 0.0, 1.0, 2.0]), w0, wd)
+        dR = (-R[4] + 8 * R[3] - 8 * R[1] + R[0]) / (12 * h)
+        assert np.abs(dR - R[2] @ skew(wT)).max() / np.linalg.norm(wT) <= 1e-11

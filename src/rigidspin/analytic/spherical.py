@@ -30,19 +30,53 @@ i.e. D_nu(e^{i pi/4} x) with Romano's ``nu = -1 - i k^2/4`` (Eq. 10).  Romano's
 
 How (*) is solved (the best-conditioned route, cost independent of t)
 --------------------------------------------------------------------
-* ``|x| >= X(k)``: the exact solutions with the large-|x| asymptotic expansion
-  (the 2x2 form of DLMF 12.9.1 for D_nu),
-  ``chi_A = exp(i Theta) (f, g)``, ``Theta = x^2/4 + mu ln|x|``, ``mu = k^2/4``,
-  ``f = sum f_n x^-2n``, ``g = sum g_n x^-(2n+1)``, with the recurrence
-  ``g_0 = k/2``, ``g_n = (mu + 2in)(i mu - 2n + 1) g_{n-1} / (2n)``,
-  ``f_n = k (i mu - 2n + 1) g_{n-1} / (4n)`` (derived here by substituting into
-  (*)), and ``chi_B = (-conj g, conj f) exp(-i Theta)``.  X(k) is chosen so
-  that the truncated series is accurate to < 1e-17.  The phase ``x^2/4 =
-  s^2/(4U)`` is formed and reduced mod 2 pi in double-double arithmetic.
-* ``|x| < X(k)``: Taylor stepping of (*) (polynomial coefficients, an exact
-  three-term recurrence for the Taylor coefficients; DLMF 13.29 style).
-* Limits: ``|gamma| = 0`` (rate along the torque: rotation about u, elementary);
-  ``U = 0`` (torque-free: ``R = R0 expm(skew(omega0) t)``).
+Two exact representations of the same solution, switched at
+``k = _K_ADIABATIC = 10`` (Romano's ``beta* = k^2/8 = 12.5``):
+
+* ``k < 10``:
+
+  - ``|x| >= X(k)``: the exact solutions with the large-|x| asymptotic
+    expansion (the 2x2 form of DLMF 12.9.1 for D_nu),
+    ``chi_A = exp(i Theta) (f, g)``, ``Theta = x^2/4 + mu ln|x|``, ``mu = k^2/4``,
+    ``f = sum f_n x^-2n``, ``g = sum g_n x^-(2n+1)``, with the recurrence
+    ``g_0 = k/2``, ``g_n = (mu + 2in)(i mu - 2n + 1) g_{n-1} / (2n)``,
+    ``f_n = k (i mu - 2n + 1) g_{n-1} / (4n)`` (derived here by substituting
+    into (*)), and ``chi_B = (-conj g, conj f) exp(-i Theta)``.  X(k) (8.8 to
+    ~14) is chosen so that the truncated series is accurate to < 1e-17.  The
+    phase ``x^2/4 = s^2/(4U)`` is formed and reduced mod 2 pi in double-double.
+  - ``|x| < X(k)``: Taylor stepping of (*) (polynomial coefficients, an exact
+    three-term recurrence for the Taylor coefficients; DLMF 13.29 style),
+    local phase <= 1.5 rad per step; the full middle is stepped once per k and
+    cached; calls whose whole range lies inside it are stepped from t = 0 with
+    offsets formed in double-double.
+
+* ``k >= 10`` (weak torque / strong transverse rate, including U -> 0): the
+  uniform superadiabatic (WKB) solution.  The slow solution of the Riccati
+  form of Romano's Eq. 7, ``w = chi2/chi1 = tan(theta/2) + sum_n lam^-n
+  S^(2n-1) P_n(C)``, ``lam = k^2/2``, ``C = cos theta``, ``S = sin theta``,
+  ``theta = atan2(|omega_perp|, omega_u)``, with polynomials P_n from an exact
+  recursion (:func:`_adiabatic_polys`), truncated where the terms are < 1e-17
+  (~15 terms at k = 10, 7 at k = 30).  Its only neglected part is the
+  Landau-Zener (Stokes) term ``~exp(-pi k^2/4) < 1e-34``.  The phase is
+  ``(1/2) int |omega| dt`` (closed form, evaluated in double-double or in a
+  cancellation-free difference form that tends to ``|omega0| t / 2`` as U -> 0)
+  plus polynomial corrections in C.  Cost O(1) per time, any horizon.
+
+* Limits: ``|gamma| = 0`` (rate along the torque: rotation about u by
+  ``r0 t + U t^2/2``, elementary); ``U t^2/2 <= 2^-54`` rad
+  (:data:`TORQUE_FREE_THRESHOLD`; torque-free, ``R = R0 expm(skew(omega0) t)``,
+  exact to rounding there, and the superadiabatic route is smooth across it);
+  r0 = 0 and the stereographic pole need nothing special (no w_k, no c_k).
+
+Measured accuracy (tests/analytic/test_spherical.py; reference DOP853 at
+rtol 1e-13, i.e. the integrator's own error dominates): attitude error
+<= 1e-11 rad over >= 100 revolutions on random cases, <= 4e-13 rad on the
+k sweep (k = 0.05 ... 1e4); omega exact (<= 1e-12 relative); both routes
+agree to <= 1e-13 (1 + angle) at the switch; flow property to 1e6 s (and 1e8 s)
+within ~1e-16 x angle turned; ODE residual by 4th-order central differences
+<= 5e-13 relative at t = 1e2 ... 1e8 s.  Romano's own Eqs. 8-12 evaluated with
+:func:`rigidspin.special.hyp1f1.hyp1f1` (constants by Moebius inversion,
+erratum 1) agree with this solution to <= 1e-14.
 
 References
 ----------
@@ -52,6 +86,8 @@ rigid body subjected to a constant torque", Celest. Mech. Dyn. Astr. 101 (2008)
 """
 
 from __future__ import annotations
+
+import functools
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -114,6 +150,72 @@ def _dd_div_d(ah, al, b):
     return _two_sum(q1, r)
 
 
+def _dd_sqrt(ah, al):
+    """sqrt of a positive double-double (one Newton step)."""
+    e0 = np.sqrt(ah)
+    p, pe = _two_prod(e0, e0)
+    corr = ((ah - p) - pe + al) / (2.0 * np.where(e0 == 0, 1.0, e0))
+    return _two_sum(e0, np.where(e0 == 0, 0.0, corr))
+
+
+_LN2_HI = 0.6931471805599453
+_LN2_LO = 2.3190468138462996e-17
+
+
+def _dd_exp_small(rh, rl):
+    """exp(r) for |r| <= 0.36 in double-double: exp(r/256) by 9 Taylor terms
+    (remainder < 1e-35), then squared 8 times."""
+    rh, rl = rh / 256.0, rl / 256.0  # exact
+    th, tl = np.ones_like(rh), np.zeros_like(rh)
+    for n in range(9, 0, -1):
+        th, tl = _dd_mul(th, tl, rh, rl)
+        th, tl = _dd_div_d(th, tl, float(n))
+        th, tl = _dd_add(th, tl, 1.0, 0.0)
+    for _ in range(8):
+        th, tl = _dd_mul(th, tl, th, tl)
+    return th, tl
+
+
+def _dd_log(vh, vl):
+    """ln of a positive double-double: Newton on exp, l = l0 + (v - e^l0) e^-l0."""
+    l0 = np.log(vh)
+    n = np.round(l0 / _LN2_HI)
+    # r = l0 - n ln2 (double-double)
+    p, pe = _two_prod(n, _LN2_HI)
+    rh, rl = _two_sum(l0, -p)
+    rh, rl = _two_sum(rh, rl - pe - n * _LN2_LO)
+    eh, el = _dd_exp_small(rh, rl)
+    eh, el = np.ldexp(eh, n.astype(int)), np.ldexp(el, n.astype(int))
+    dh, dl = _dd_add(vh, vl, -eh, -el)
+    return _two_sum(l0, (dh + dl) / eh)
+
+
+def _dd_asinh_over(sh, sl, g):
+    """asinh(s/g) for s = sh + sl, g > 0, in double-double."""
+    neg = sh < 0
+    sh, sl = np.where(neg, -sh, sh), np.where(neg, -sl, sl)
+    yh, yl = _dd_div_d(sh, sl, g)
+    qh, ql = _dd_mul(yh, yl, yh, yl)
+    qh, ql = _dd_add(qh, ql, 1.0, 0.0)
+    rh, rl = _dd_sqrt(qh, ql)
+    vh, vl = _dd_add(yh, yl, rh, rl)
+    ah, al = _dd_log(vh, vl)
+    # small y: ln(1 + y + ...) keeps relative accuracy via the dd sum
+    return np.where(neg, -ah, ah), np.where(neg, -al, al)
+
+
+def _dd_F(sh, sl, g):
+    """2 F(s) = s E + g^2 asinh(s/g), E = sqrt(s^2 + g^2), in double-double."""
+    qh, ql = _dd_mul(sh, sl, sh, sl)
+    g2h, g2l = _two_prod(g, g)
+    qh, ql = _dd_add(qh, ql, g2h, g2l)
+    Eh, El = _dd_sqrt(qh, ql)
+    ph, pl = _dd_mul(sh, sl, Eh, El)
+    ah, al = _dd_asinh_over(sh, sl, g)
+    bh, bl = _dd_mul(ah, al, g2h, g2l)
+    return _dd_add(ph, pl, bh, bl)
+
+
 # 2 pi = _C_HI + _C_LO to ~1e-32 (_C_LO = 2 pi - fl(2 pi), from mpmath at 40 digits)
 _C_HI = _TWO_PI
 _C_LO = 2.4492935982947064e-16
@@ -172,6 +274,25 @@ def _step_size(c, k):
     return min(h, 1.5 / max(0.5 * np.sqrt((abs(c) + h) ** 2 + k * k), 1e-3), 2.0)
 
 
+@functools.lru_cache(maxsize=64)
+def _full_middle(k):
+    """Nodes (offsets from X, down to -X), F there with F(X) = Phi_+(X), and N."""
+    X, nt = _asym_plan(k)
+    mu = 0.25 * k * k
+
+    def phi(x):
+        th = np.mod(0.25 * x * x + mu * np.log(abs(x)), _TWO_PI)
+        return _asym_fund(np.array([x]), k, nt, np.array([th]))[0]
+
+    ds = _node_offsets(X, -2.0 * X, k)
+    Fs = _stepped(X, ds, phi(X), k)
+    N = _inv_su2(phi(-X)) @ Fs[-1]
+    for arr in (ds, Fs, N):
+        arr.setflags(write=False)
+    return ds, Fs, N
+
+
+@functools.lru_cache(maxsize=64)
 def _asym_coeffs(k, nmax=400):
     """f_n, g_n of the large-|x| expansion (recurrence in the module docstring)."""
     mu = 0.25 * k * k
@@ -183,9 +304,13 @@ def _asym_coeffs(k, nmax=400):
         g.append((mu + 2j * n) * (1j * mu - 2 * n + 1) * gp / (2 * n))
         if abs(g[-1]) > 1e250 or abs(f[-1]) > 1e250:
             break
-    return np.array(f), np.array(g)
+    f, g = np.array(f), np.array(g)
+    f.setflags(write=False)
+    g.setflags(write=False)
+    return f, g
 
 
+@functools.lru_cache(maxsize=64)
 def _asym_plan(k):
     """Radius X(k) and number of terms for the asymptotic expansion at |x| >= X.
 
@@ -217,7 +342,8 @@ def _asym_fund(x, k, nt, theta_red):
 
     ``theta_red`` = Theta(x) = x^2/4 + mu ln|x| reduced mod 2 pi, given by caller.
     """
-    f, g = _asym_coeffs(k, nt)
+    f, g = _asym_coeffs(k)
+    f, g = f[:nt], g[:nt]
     x = np.asarray(x, dtype=float)
     y = 1.0 / (x * x)
     F = np.zeros(x.shape, complex)
@@ -295,16 +421,10 @@ class _Chi:
         self._nodes = None
         if (hi >= X and lo >= X) or (hi <= -X and lo <= -X):
             return  # one asymptotic side only
-        if hi >= X:
+        if hi >= X or lo <= -X:
+            # the whole middle, stepped once per k and cached
             self._anchor = (X * self.sq, 0.0, X)
-            ds = _node_offsets(X, max(lo, -X) - X, k)
-            Fs = _stepped(X, ds, self._phi(X), k)
-            if lo <= -X:
-                self._N = _inv_su2(self._phi(-X)) @ Fs[-1]
-        elif lo <= -X:
-            self._anchor = (-X * self.sq, 0.0, -X)
-            ds = _node_offsets(-X, hi + X, k)
-            Fs = _stepped(-X, ds, self._phi(-X), k)
+            ds, Fs, self._N = _full_middle(k)
         else:
             # anchor at the last point (the initial state, t = 0)
             self._anchor = (float(s_hi[-1]), float(s_lo[-1]), float(x[-1]))
@@ -417,14 +537,33 @@ def _adiabatic_plan(k):
     return lam, nmax
 
 
+@functools.lru_cache(maxsize=64)
+def _adiabatic_combined(k):
+    """For one k: R(C) = sum lam^-n (1-C^2)^(n-1) P_n(C) and the phase
+    correction K(C) = lam sum_m lam^-2m Q_m(C), each as one polynomial."""
+    from numpy.polynomial import polynomial as npp
+
+    lam, nmax = _adiabatic_plan(k)
+    Ps, Qs, _ = _ADI
+    R = np.zeros(1, complex)
+    K = np.zeros(1)
+    one_m_c2 = np.array([1.0, 0.0, -1.0])
+    for n in range(1, nmax + 1):
+        R = npp.polyadd(R, lam**-n * npp.polymul(npp.polypow(one_m_c2, n - 1), Ps[n]))
+        if n % 2 == 0:
+            K = npp.polyadd(K, lam ** (1 - n) * Qs[n // 2])
+    R.setflags(write=False)
+    K.setflags(write=False)
+    return R, K
+
+
 def _adiabatic_frame(s, g, k):
     """M(x) = [[a, -a conj(w)], [a w, a]] and the phase correction at s (rad/s).
 
     ``theta = atan2(g, s)`` is the angle of omega from the torque axis; all
     quantities depend on s, g only through C, S (no large intermediate numbers).
     """
-    lam, nmax = _adiabatic_plan(k)
-    Ps, Qs, _ = _ADI
+    Rpoly, Kpoly = _adiabatic_combined(float(k))
     from numpy.polynomial import polynomial as npp
 
     s = np.asarray(s, dtype=float)
@@ -433,19 +572,9 @@ def _adiabatic_frame(s, g, k):
     S = g / E
     # w0 = tan(theta/2), without cancellation on either side
     w0 = np.where(s >= 0, g / (E + s), (E - s) / g)
-    delta = np.zeros(s.shape, complex)
-    corr = np.zeros(s.shape)
-    S2 = S * S
-    Sp = S.copy()  # S^(2n-1)
-    il = 1.0 / lam
-    lp = il
-    for n in range(1, nmax + 1):
-        delta = delta + lp * Sp * npp.polyval(C, Ps[n])
-        if n % 2 == 0:
-            # lam * lam^-n int_0^C (1-C^2)^(n-2) P_n dC
-            corr = corr + lam * lp * npp.polyval(C, Qs[n // 2])
-        Sp = Sp * S2
-        lp = lp * il
+    # delta = sum_n lam^-n S^(2n-1) P_n(C) = S R(C)
+    delta = S * npp.polyval(C, Rpoly)
+    corr = npp.polyval(C, Kpoly)
     w = w0 + delta
     a = 1.0 / np.sqrt(1.0 + np.abs(w) ** 2)
     M = np.empty(s.shape + (2, 2), complex)
@@ -489,9 +618,23 @@ def _propagator_adiabatic(t, r0, g, U):
     s_hi, s_lo = _dd_add(r0, 0.0, ph, pl)
     M1, c1 = _adiabatic_frame(s_hi + s_lo, g, k)
     M0, c0 = _adiabatic_frame(np.array([r0]), g, k)
-    dphi = _half_angle_integral(r0, s_hi, s_lo, g, U, t) + (c1 - c0[0])
-    # reduce before exponentiating (J is accurate to a few ulp of itself)
-    dphi = np.mod(dphi, _TWO_PI)
+    # J = (F(s1) - F(s0)) / (2U): in double-double (accurate, smooth in t, so
+    # even finite differences of R at t ~ 1e6 s are clean); where that
+    # difference would cancel (weak torque: |F(s0)/2U| >> J), the
+    # cancellation-free form of _half_angle_integral instead.
+    J_st = _half_angle_integral(r0, s_hi, s_lo, g, U, t)
+    J_red = np.mod(J_st, _TWO_PI)
+    # |F(s0)| / 2U bounds the cancellation of the direct difference
+    big = 0.25 * (abs(r0) * np.hypot(r0, g) + g * g * abs(np.arcsinh(r0 / g))) / U
+    use_dd = (np.abs(J_st) > 1e3) & (big <= 1e12 * np.abs(J_st))
+    if np.any(use_dd):
+        sh = np.append(s_hi[use_dd], r0)
+        sl = np.append(s_lo[use_dd], 0.0)
+        fh, fl = _dd_F(sh, sl, g)
+        dh, dl = _dd_add(fh[:-1], fl[:-1], -fh[-1], -fl[-1])
+        dh, dl = _dd_div_d(dh, dl, 4.0 * U)
+        J_red[use_dd] = _reduce_phase(dh, dl)
+    dphi = J_red + (c1 - c0[0])
     e = np.exp(1j * dphi)
     Dg = np.zeros(t.shape + (2, 2), complex)
     Dg[..., 0, 0] = e
@@ -581,7 +724,7 @@ def sphere_attitude(
         if wn == 0.0:
             E = np.broadcast_to(np.eye(3), (t1.size, 3, 3)).copy()
         else:
-            E = axis_angle_dcm(w0 / wn, wn * t1)
+            E = axis_angle_dcm(w0 / wn, _reduce_phase(*_two_prod(wn, t1)))
         R = R0m @ E
         return R[0] if scalar else R
     RKB = frame_K(wd)
