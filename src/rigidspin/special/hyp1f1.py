@@ -36,6 +36,8 @@ module-level ``MEASURED`` string.
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import loggamma
@@ -112,6 +114,7 @@ def _taylor_scalar(c, w, dw, h, a, b):
     return val, der / h
 
 
+@functools.lru_cache(maxsize=256)
 def _asym_plan(a, b):
     """Y(a, b): smallest |z| where both DLMF 13.7.2 sums reach 1e-17, terms < 4."""
     A1, B1 = 1 - a, b - a
@@ -140,17 +143,29 @@ def _asym_plan(a, b):
     return np.inf, 0  # pragma: no cover
 
 
+@functools.lru_cache(maxsize=256)
+def _asym_coeffs(a, b, nt):
+    """Coefficients of the two DLMF 13.7.2 sums in powers of 1/z and -1/z."""
+    c1 = np.empty(nt, complex)
+    c2 = np.empty(nt, complex)
+    c1[0] = c2[0] = 1.0
+    for s in range(nt - 1):
+        c1[s + 1] = c1[s] * (1 - a + s) * (b - a + s) / (s + 1)
+        c2[s + 1] = c2[s] * (a + s) * (a - b + 1 + s) / (s + 1)
+    c1.setflags(write=False)
+    c2.setflags(write=False)
+    return c1, c2
+
+
 def _asym(a, b, z, nt):
     """DLMF 13.7.2 for |z| >= Y; ``Re z >= 0``."""
-    s1 = np.zeros_like(z)
-    s2 = np.zeros_like(z)
-    t1 = np.ones_like(z)
-    t2 = np.ones_like(z)
-    for s in range(nt):
-        s1 = s1 + t1
-        s2 = s2 + t2
-        t1 = t1 * (1 - a + s) * (b - a + s) / ((s + 1) * z)
-        t2 = t2 * (a + s) * (a - b + 1 + s) / ((s + 1) * (-z))
+    c1, c2 = _asym_coeffs(complex(a), complex(b), nt)
+    iz = 1.0 / z
+    s1 = np.full(z.shape, c1[-1])
+    s2 = np.full(z.shape, c2[-1])
+    for j in range(nt - 2, -1, -1):  # Horner in 1/z and in -1/z
+        s1 = s1 * iz + c1[j]
+        s2 = s2 * (-iz) + c2[j]
     sign = np.where(z.imag >= 0, 1.0, -1.0)
     L_hi, L_lo = _log_abs_dd(np.abs(z))
     th = np.angle(z)
@@ -233,22 +248,9 @@ def _ray(a, b, zs, Y, nt):
         return out
     u = zs[mid][0] / abs(zs[mid][0])  # unit direction of the ray
     rmax = float(r[mid].max())
-    # nodes rho_j from rs to rmax
-    rho = [rs]
-    while rho[-1] < rmax:
-        c = rho[-1]
-        h = min(0.5 * c, 1.5 / max(1.0, np.sqrt(abs(a) / c), abs(b) / c))
-        rho.append(min(c + h, rmax))
-    rho = np.array(rho)
-    W = np.empty(rho.size, complex)
-    dW = np.empty(rho.size, complex)
-    w0, dw0, _ = _series(a, b, np.array([rs * u]))
-    W[0], dW[0] = w0[0], dw0[0]
-    a_, b_, u_ = complex(a), complex(b), complex(u)
-    w, dw = complex(W[0]), complex(dW[0])
-    for j in range(rho.size - 1):
-        w, dw = _taylor_scalar(rho[j] * u_, w, dw, (rho[j + 1] - rho[j]) * u_, a_, b_)
-        W[j + 1], dW[j + 1] = w, dw
+    # nodes cover [rs, Y) once per (a, b, direction), cached; beyond Y the
+    # asymptotic expansion takes over, so rmax < Y
+    rho, W, dW = _nodes(complex(a), complex(b), complex(u), rs, float(Y), rmax)
     rm = r[mid]
     j = np.clip(np.searchsorted(rho, rm), 1, rho.size - 1)
     j = np.where(np.abs(rho[j - 1] - rm) < np.abs(rho[j] - rm), j - 1, j)
@@ -256,6 +258,35 @@ def _ray(a, b, zs, Y, nt):
     val, _ = _taylor(c, W[j], dW[j], zs[mid] - c, a, b)
     out[mid] = val
     return out
+
+
+@functools.lru_cache(maxsize=64)
+def _nodes_cached(a, b, u, rs, rend):
+    """Taylor-stepped (M, M') at nodes rho_j (rs .. rend) along the ray u."""
+    rho = [rs]
+    while rho[-1] < rend:
+        c = rho[-1]
+        h = min(0.5 * c, 1.5 / max(1.0, np.sqrt(abs(a) / c), abs(b) / c))
+        rho.append(min(c + h, rend))
+    rho = np.array(rho)
+    W = np.empty(rho.size, complex)
+    dW = np.empty(rho.size, complex)
+    w0, dw0, _ = _series(a, b, np.array([rs * u]))
+    W[0], dW[0] = w0[0], dw0[0]
+    w, dw = complex(W[0]), complex(dW[0])
+    for j in range(rho.size - 1):
+        w, dw = _taylor_scalar(rho[j] * u, w, dw, (rho[j + 1] - rho[j]) * u, a, b)
+        W[j + 1], dW[j + 1] = w, dw
+    for arr in (rho, W, dW):
+        arr.setflags(write=False)
+    return rho, W, dW
+
+
+def _nodes(a, b, u, rs, Y, rmax):
+    """Ray nodes from rs up to >= rmax (< Y); the full [rs, Y] set is cached."""
+    if Y <= 1e5:
+        return _nodes_cached(a, b, u, rs, Y)
+    return _nodes_cached.__wrapped__(a, b, u, rs, rmax)  # pragma: no cover
 
 
 def _mp_hyp1f1(a, b, z):
@@ -314,11 +345,15 @@ def hyp1f1(
     keys = np.stack([aa.real, aa.imag, b.real, b.imag, ang], axis=1)
     idx_fast = np.nonzero(fast)[0]
     if idx_fast.size:
-        uk, inv = np.unique(keys[idx_fast], axis=0, return_inverse=True)
-        inv = np.asarray(inv).ravel()
+        kf = keys[idx_fast]
+        if np.all(kf == kf[0]):
+            uk, inv = kf[:1], np.zeros(kf.shape[0], int)
+        else:
+            uk, inv = np.unique(kf, axis=0, return_inverse=True)
+            inv = np.asarray(inv).ravel()
         for g in range(uk.shape[0]):
             sel = idx_fast[inv == g]
-            ag, bg = aa[sel[0]], b[sel[0]]
+            ag, bg = complex(aa[sel[0]]), complex(b[sel[0]])
             Y, nt = _asym_plan(ag, bg)
             zs = zz[sel]
             zero = zs == 0
