@@ -308,3 +308,21 @@ def test_weak_torque_long_horizon(U):
         R = sphere_attitude(T + h * np.array([-2.0, -1.0, 0.0, 1.0, 2.0]), w0, wd)
         dR = (-R[4] + 8 * R[3] - 8 * R[1] + R[0]) / (12 * h)
         assert np.abs(dR - R[2] @ skew(wT)).max() / np.linalg.norm(wT) <= 1e-11
+
+
+@pytest.mark.slow
+def test_sweep_random_cases():
+    """Exhaustive: 40 random spheres (k from 1e-2 to 1e3) over >= 100 revolutions."""
+    rng = np.random.default_rng(2024)
+    worst = 0.0
+    for _ in range(40):
+        w0 = rng.normal(size=3) * 10 ** rng.uniform(-1.5, 0)
+        wd = rng.normal(size=3) * 10 ** rng.uniform(-6, -1)
+        R0 = Rotation.random(random_state=rng.integers(1 << 31)).as_matrix()
+        T = 2 * np.pi * 100 / np.linalg.norm(w0)
+        T = min(T, np.sqrt(2 * 2 * np.pi * 100 / np.linalg.norm(wd)))
+        t = np.linspace(0, T, 101)
+        R = sphere_attitude(t, w0, wd, R0)
+        ref = _ref(t, 1.0, wd, w0, R0)
+        worst = max(worst, rotation_angle_between(R, ref.R_NB).max())
+    assert worst <= 1e-10

@@ -85,3 +85,16 @@ def test_fallback_is_reported():
     v, notes = hyp1f1(a, b, z, full_output=True)
     assert len(notes) == 1 and "mpmath" in notes[0]
     assert abs(v - _mp(a, b, z)) <= 1e-14 * abs(_mp(a, b, z))
+
+
+@pytest.mark.slow
+def test_sweep_romano_domain():
+    """Exhaustive: 400 random (alpha, beta, b, y) in the Romano domain."""
+    rng = np.random.default_rng(77)
+    worst = 0.0
+    for _ in range(400):
+        a = complex(rng.uniform(0, 2.5), rng.uniform(-50, 50))
+        b = rng.choice([0.5, 1.5, 2.5])
+        y = rng.choice([-1, 1]) * 10 ** rng.uniform(-2, 8)
+        worst = max(worst, _relerr(hyp1f1(a, b, 1j * y), a, b, 1j * y).max())
+    assert worst <= 1e-13

@@ -716,6 +716,12 @@ def sphere_attitude(
     w0 = np.asarray(omega0, dtype=float).reshape(3)
     wd = np.asarray(omega_dot, dtype=float).reshape(3)
     R0m = np.eye(3) if R0 is None else np.asarray(R0, dtype=float).reshape(3, 3)
+    if not (np.all(np.isfinite(w0)) and np.all(np.isfinite(wd)) and np.all(np.isfinite(R0m))):
+        raise ValueError(
+            f"omega0, omega_dot and R0 must be finite, got omega0={w0}, omega_dot={wd}"
+        )
+    if t1.size == 0:
+        return np.empty((0, 3, 3))
     U = float(np.linalg.norm(wd))
     if 0.5 * U * float(np.max(t1 * t1)) <= TORQUE_FREE_THRESHOLD:
         # torque-free (Romano Thm 5 for the sphere): Romano Eq. 6 is exact for
