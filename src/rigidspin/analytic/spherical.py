@@ -229,15 +229,6 @@ def _reduce_phase(hi, lo):
     return r + (lo + er - e1 - n * _C_LO)
 
 
-def _quarter_s2_over_U(r0, U, t):
-    """Reduced phase ``(r0 + U t)^2 / (4 U) mod 2 pi`` (double-double)."""
-    ph, pl = _two_prod(U, t)
-    sh, sl = _dd_add(r0, 0.0, ph, pl)
-    qh, ql = _dd_mul(sh, sl, sh, sl)
-    qh, ql = _dd_div_d(qh, ql, 4.0 * U)
-    return _reduce_phase(qh, ql)
-
-
 # --------------------------------------------------------------------------
 # the scaled Landau-Zener system (*)
 # --------------------------------------------------------------------------
@@ -443,10 +434,6 @@ class _Chi:
         ah, al, _ = self._anchor
         dh, dl = _dd_add(s_hi, s_lo, -ah, -al)
         return (dh + dl) / self.sq
-
-    def _phi(self, x):
-        th = np.mod(0.25 * x * x + self.mu * np.log(abs(x)), _TWO_PI)
-        return _asym_fund(np.array([x]), self.k, self.nt, np.array([th]))[0]
 
     def F_at(self, s_hi, s_lo):
         """F at ``x = (s_hi + s_lo) / sqrt(U)`` (s in rad/s, double-double)."""
