@@ -78,6 +78,10 @@ within ~1e-16 x angle turned; ODE residual by 4th-order central differences
 :func:`rigidspin.special.hyp1f1.hyp1f1` (constants by Moebius inversion,
 erratum 1) agree with this solution to <= 1e-14.
 
+Measured cost (benchmarks/bench_hyp1f1.py, shared 2-core machine): 7-14 us
+per time in batches of 1000 at t = 1e2, 1e4, 1e6 s (flat within 1.9x); a
+single-time call costs 1.4-4.6 ms (numpy overhead; the double-double phase).
+
 References
 ----------
 M. Romano, "Exact analytic solutions for the rotation of an axially symmetric
