@@ -1,0 +1,427 @@
+"""Chirp integrals of Beck & Longuski (1994): the I_n, J_n, I_un, I_dn families.
+
+All functions take a *signed* real chirp rate and are vectorised over ``x``.
+The notation follows the paper, with signs made explicit instead of the
+paper's ``|rho|`` / conjugate-bar bookkeeping (their Eqs. 18-20, 39, 77):
+
+=========================  ====================================================
+``i_n(x, rho, n)``         I_n(x; rho) = int_0^x exp(-i rho u^2/2) u^n du   (Eq. 12)
+``i_un(x, lam, n)``        I_un(x; lam) = int_0^x exp(+i lam u^2/2) u^n du  (Eq. 69)
+``i_dn(x, lam, n)``        I_dn(x; lam) = int_x^inf exp(+i lam u^2/2) u^-n du (Eq. 73)
+``j_n(x, mu, rho, n)``     J_n(x; mu, rho) = int_0^x exp(i mu u^2/2) I_n(u; rho) du (Eq. 40)
+``int_i_n(x, rho, n)``     int_0^x I_n(u; rho) du   (Eqs. 78-80 for I_un = I_n(.; -lam))
+``int_i_dn(x, lam, n)``    int_x^inf I_dn(u; lam) du (Eqs. 81-82)
+``int_j0(x, mu, rho)``     int_0^x J_0(u; mu, rho) du
+``chirp_int_j0(x, lam, mu, rho)``  int_0^x exp(-i lam w^2/2) J_0(w; mu, rho) dw
+=========================  ====================================================
+
+Two-point forms follow by differences, ``I_0(tau0, tau; rho) = I_0(tau) -
+I_0(tau0)`` (Eqs. 10, 62, 72).
+
+Numerical method (why not the paper's recurrences). The recurrences of
+Eqs. 13, 41, 70, 74 are each stable in one direction only: forward Eq. 13
+amplifies errors by ``(n-1)/(|rho| x^2)`` per step (unstable for small
+``|rho| x^2``), forward Eq. 74 by ``|lam| x^2/(n-1)`` (unstable for large
+``|lam| x^2``). Here
+
+* ``I_n`` is ``x^(n+1) F_n(beta)``, ``beta = rho x^2/2``,
+  ``F_n(beta) = int_0^1 exp(-i beta s^2) s^n ds``, evaluated by its power
+  series for ``|beta| <= 1``, by the forward recurrence (Eq. 13) from the
+  Fresnel integral where ``n - 1 <= 2|beta|`` and by the backward recurrence
+  (started 40+ steps higher) otherwise: every step is then contracting.
+* ``J_n`` uses ``v = s u`` in the inner integral, which gives
+  ``J_n(x; mu, rho) = int_0^1 s^n I_{n+1}(x; rho s^2 - mu) ds`` (entire
+  integrand), integrated by composite Gauss-Legendre with panels sized to
+  the phase ``|rho| x^2 s^2 / 2``. Cost grows like ``|rho| x^2`` per point
+  (about ``16 (|rho| x^2/(4 pi) + 1)`` evaluations); a steepest-descent
+  method whose cost does not grow with ``x`` is not implemented.
+* ``I_dn`` rotates the contour of ``int_{w0}^inf e^{iw} w^{-(n+1)/2} dw``
+  (``w = lam u^2/2``) to ``w = w0 + i y``: a smooth, exponentially decaying
+  integrand, integrated by Gauss-Legendre in ``y = w0 (e^s - 1)``.
+
+References
+----------
+R. A. Beck, J. M. Longuski, "Analytic solution for the velocity of a rigid
+body during spinning-up maneuvers", AIAA (1994).
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .fresnel import fresnel_e, fresnel_e_boersma
+
+__all__ = [
+    "i_0",
+    "i_n",
+    "i_un",
+    "i_dn",
+    "j_0",
+    "j_n",
+    "int_i_n",
+    "int_i_un",
+    "int_i_dn",
+    "int_j0",
+    "chirp_int_j0",
+]
+
+_PANEL_NODES = 16
+_MAX_BLOCK = 2_000_000  # complex values per vectorised block
+
+
+@lru_cache(maxsize=16)
+def _gl01(n: int) -> tuple[NDArray, NDArray]:
+    """Gauss-Legendre nodes and weights on [0, 1]."""
+    t, w = np.polynomial.legendre.leggauss(n)
+    return 0.5 * (t + 1.0), 0.5 * w
+
+
+def _as_float(x: ArrayLike) -> NDArray[np.float64]:
+    return np.asarray(x, dtype=float)
+
+
+# ----------------------------------------------------------------------------
+# I_0 and F_n(beta) = int_0^1 exp(-i beta s^2) s^n ds
+# ----------------------------------------------------------------------------
+def _fresnel_f0(beta: NDArray, fresnel: str = "exact") -> NDArray[np.complex128]:
+    """``F_0(beta) = int_0^1 exp(-i beta s^2) ds`` for ``beta != 0``.
+
+    Beck & Longuski Eqs. 14, 18-20: ``sqrt(pi/(2|beta|)) E(sqrt(2|beta|/pi))``,
+    conjugated for ``beta < 0``.
+    """
+    ab = np.abs(beta)
+    E = (fresnel_e if fresnel == "exact" else fresnel_e_boersma)(np.sqrt(2.0 * ab / np.pi))
+    E = np.asarray(E, dtype=complex)
+    out = np.sqrt(np.pi / (2.0 * ab)) * E
+    return np.where(beta < 0, np.conj(out), out)
+
+
+def _Fn(beta: NDArray, n: int) -> NDArray[np.complex128]:
+    """``F_n(beta) = int_0^1 exp(-i beta s^2) s^n ds``, any real ``beta``, ``n >= 0``."""
+    beta = np.asarray(beta, dtype=float)
+    out = np.empty(beta.shape, dtype=complex)
+    ab = np.abs(beta)
+    ser = ab <= 1.0
+    fwd = (~ser) & (n - 1 <= 2.0 * ab)
+    bwd = ~(ser | fwd)
+    if np.any(ser):
+        # power series: F_n = sum_k (-i beta)^k / (k! (2k + n + 1))
+        b = beta[ser]
+        z = -1j * b
+        term = np.ones_like(z)
+        acc = term / (n + 1)
+        for k in range(1, 30):
+            term = term * z / k
+            acc = acc + term / (2 * k + n + 1)
+        out[ser] = acc
+    if np.any(fwd):
+        b = beta[fwd]
+        e = np.exp(-1j * b)
+        if n % 2 == 0:
+            f = _fresnel_f0(b)
+            m0 = 0
+        else:
+            # F_1 = (1 - exp(-i beta)) / (2 i beta)   (Beck & Longuski Eq. 15, scaled)
+            f = (1.0 - e) / (2j * b)
+            m0 = 1
+        for m in range(m0 + 2, n + 1, 2):
+            # Beck & Longuski Eq. 13 scaled by x^(n+1): F_m = i/(2 beta) [e^{-i beta} - (m-1) F_{m-2}]
+            f = (1j / (2.0 * b)) * (e - (m - 1) * f)
+        out[fwd] = f
+    if np.any(bwd):
+        b = beta[bwd]
+        e = np.exp(-1j * b)
+        K = 45 + int(np.ceil(np.abs(b).max()))
+        N0 = n + 2 * K
+        # endpoint asymptotics at s = 1 as the starting value (error damped below)
+        f = e / (N0 + 1 - 2j * b)
+        for m in range(N0, n, -2):
+            # Eq. 13 run backward: F_{m-2} = [e^{-i beta} + 2 i beta F_m] / (m - 1)
+            f = (e + 2j * b * f) / (m - 1)
+        out[bwd] = f
+    return out
+
+
+def i_0(x: ArrayLike, rho: float, *, fresnel: str = "exact") -> NDArray[np.complex128]:
+    """``I_0(x; rho) = int_0^x exp(-i rho u^2/2) du`` (Beck & Longuski Eqs. 11, 14, 20).
+
+    Parameters
+    ----------
+    x : array_like
+        Upper limit (rad/s when it is the paper's tau), any sign.
+    rho : float
+        Signed chirp rate (s^2 when x is in rad/s); ``rho = 0`` gives ``x``.
+    fresnel : {"exact", "boersma"}
+        Fresnel integral used: exact, or Boersma's approximation (Eqs. 60-61).
+
+    Returns
+    -------
+    ndarray of complex
+    """
+    x = _as_float(x)
+    rho = float(rho)
+    if rho == 0.0:
+        return x.astype(complex)
+    c = np.sqrt(abs(rho) / np.pi)
+    Ef = fresnel_e if fresnel == "exact" else fresnel_e_boersma
+    # Eq. 14/20: sqrt(pi/|rho|) s(x) Ebar(sqrt(|rho|/pi) |x|) = sqrt(pi/|rho|) Ebar(c x), E odd
+    val = np.sqrt(np.pi / abs(rho)) * np.asarray(Ef(c * x), dtype=complex)
+    # Eq. 18-19: conjugate for rho < 0
+    return np.conj(val) if rho < 0 else val
+
+
+def i_n(x: ArrayLike, rho: float, n: int) -> NDArray[np.complex128]:
+    """``I_n(x; rho) = int_0^x exp(-i rho u^2/2) u^n du`` (Beck & Longuski Eq. 12).
+
+    Accurate to a few ulps for all real ``x``, signed ``rho`` and ``n >= 0``
+    (stable direction of the Eq. 13 recurrence chosen per point).
+
+    Parameters
+    ----------
+    x : array_like
+        Upper limit, any sign.
+    rho : float
+        Signed chirp rate (1/x^2 units).
+    n : int
+        Power, ``n >= 0``.
+    """
+    if n < 0:
+        raise ValueError(f"n must be >= 0, got {n}")
+    x = _as_float(x)
+    return x ** (n + 1) * _Fn(0.5 * float(rho) * x * x, int(n))
+
+
+def _i_n_arr(x: NDArray, rho: NDArray, n: int) -> NDArray[np.complex128]:
+    """``I_n`` with array-valued ``rho`` broadcast against ``x``."""
+    return x ** (n + 1) * _Fn(0.5 * rho * x * x, n)
+
+
+def i_un(x: ArrayLike, lam: float, n: int) -> NDArray[np.complex128]:
+    """``I_un(x; lam) = int_0^x exp(+i lam u^2/2) u^n du`` (Beck & Longuski Eqs. 69-71, 77).
+
+    The 'upstairs' integral, ``I_un(x; lam) = I_n(x; -lam)``; ``lam`` signed
+    (negative ``lam`` gives the conjugate, Eq. 77).
+    """
+    return i_n(x, -float(lam), n)
+
+
+# ----------------------------------------------------------------------------
+# I_dn: contour rotation
+# ----------------------------------------------------------------------------
+def i_dn(x: ArrayLike, lam: float, n: int) -> NDArray[np.complex128]:
+    """``I_dn(x; lam) = int_x^inf exp(i lam u^2/2) u^-n du`` (Beck & Longuski Eqs. 73-77).
+
+    Parameters
+    ----------
+    x : array_like
+        Lower limit, ``x > 0`` (``x >= 0`` for ``n = 0``).
+    lam : float
+        Signed, nonzero chirp rate; ``lam < 0`` gives the conjugate (Eq. 77).
+    n : int
+        ``n >= 0``. ``I_d1 = Ei(lam x^2/2)/2`` (Eq. 75).
+
+    Notes
+    -----
+    With ``w = |lam| u^2/2``,
+    ``I_dn = (1/2) (|lam|/2)^((n-1)/2) int_{w0}^inf e^{iw} w^{-(n+1)/2} dw``,
+    and on ``w = w0 + i y`` the integral is
+    ``i e^{i w0} int_0^inf e^{-y} (w0 + i y)^{-(n+1)/2} dy``, integrated by
+    Gauss-Legendre in ``y = w0 (e^s - 1)`` (or ``y = e^s - 1`` when ``w0 = 0``, n = 0).
+    """
+    x = _as_float(x)
+    lam = float(lam)
+    if lam == 0.0:
+        raise ValueError("i_dn needs lam != 0 (the integral diverges)")
+    if n < 0:
+        raise ValueError(f"n must be >= 0, got {n}")
+    if np.any(x < 0) or (n > 0 and np.any(x <= 0)):
+        raise ValueError("i_dn needs x > 0 (x >= 0 for n = 0)")
+    a = abs(lam)
+    w0 = 0.5 * a * x * x
+    p = 0.5 * (n + 1)
+    flat = w0.ravel()
+    out = np.empty(flat.shape, dtype=complex)
+    ymax = 50.0  # e^{-50}: negligible tail
+    pos = flat > 0
+    nodes, weights = _gl01(_PANEL_NODES)
+    if np.any(pos):
+        w = flat[pos]
+        smax = np.log1p(ymax / w)
+        P = int(max(48, np.ceil(smax.max() / 0.45)))
+        sfrac = ((np.arange(P)[:, None] + nodes[None, :]) / P).ravel()
+        wts = np.tile(weights, P) / P
+        for sl in _blocks(w.size, sfrac.size):
+            ww = w[sl, None]
+            s = smax[sl, None] * sfrac[None, :]
+            em1 = np.expm1(s)
+            # y = w0 (e^s - 1), dy = w0 e^s ds, w0 + i y = w0 (1 + i (e^s - 1))
+            g = np.exp(s - ww * em1) * (1.0 + 1j * em1) ** (-p)
+            integ = (g * wts).sum(axis=1) * smax[sl] * w[sl] ** (1.0 - p)
+            out[np.flatnonzero(pos)[sl]] = 1j * np.exp(1j * w[sl]) * integ
+    if np.any(~pos):  # n = 0, x = 0: int_0^inf e^{-y} (i y)^{-1/2} dy = Gamma(1/2) e^{-i pi/4}
+        out[~pos] = 1j * np.sqrt(np.pi) * np.exp(-0.25j * np.pi)
+    out = 0.5 * (0.5 * a) ** (0.5 * (n - 1)) * out.reshape(w0.shape)
+    return np.conj(out) if lam < 0 else out
+
+
+def _blocks(n_rows: int, n_cols: int):
+    step = max(1, _MAX_BLOCK // max(n_cols, 1))
+    for i in range(0, n_rows, step):
+        yield slice(i, min(i + step, n_rows))
+
+
+# ----------------------------------------------------------------------------
+# J_n: composite Gauss-Legendre over s in [0, 1]
+# ----------------------------------------------------------------------------
+def _s_quadrature(x: NDArray, rate: float, integrand) -> NDArray[np.complex128]:
+    """``int_0^1 integrand(s, x) ds`` by composite Gauss-Legendre.
+
+    ``integrand(s, xcol)`` takes ``s`` of shape (1, M) and ``xcol`` (n, 1) and
+    returns (n, M). The integrand's phase varies like ``rate x^2 s^2 / 2``;
+    panels are sized so that each spans at most about ``4 pi`` of it.
+    """
+    x = np.asarray(x, dtype=float)
+    flat = x.ravel()
+    out = np.empty(flat.shape, dtype=complex)
+    need = np.ceil(abs(rate) * flat * flat / (4.0 * np.pi)).astype(np.int64) + 1
+    # bucket the panel counts to powers of two for vectorisation
+    buckets = 2 ** np.ceil(np.log2(need)).astype(np.int64)
+    nodes, weights = _gl01(_PANEL_NODES)
+    for P in np.unique(buckets):
+        idx = np.flatnonzero(buckets == P)
+        s = ((np.arange(P)[:, None] + nodes[None, :]) / P).ravel()
+        w = np.tile(weights, int(P)) / P
+        for sl in _blocks(idx.size, s.size):
+            ii = idx[sl]
+            vals = integrand(s[None, :], flat[ii, None])
+            out[ii] = vals @ w
+    return out.reshape(x.shape)
+
+
+def j_n(x: ArrayLike, mu: float, rho: float, n: int) -> NDArray[np.complex128]:
+    """``J_n(x; mu, rho) = int_0^x exp(i mu u^2/2) I_n(u; rho) du`` (Beck & Longuski Eqs. 40-45).
+
+    ``J_n(tau0, tau) = J_n(tau) - J_n(tau0)`` (Eq. 62). ``mu`` and ``rho`` are
+    signed and independent (the paper's case is ``mu = lam + rho``; its
+    conjugate case, Eqs. 38-39, is ``j_n(x, kappa, -rho, n)``).
+
+    Evaluated as ``int_0^1 s^n I_{n+1}(x; rho s^2 - mu) ds`` (substitution
+    ``v = s u`` in ``I_n(u; rho)``), an entire integrand in ``s``.
+    """
+    if n < 0:
+        raise ValueError(f"n must be >= 0, got {n}")
+    x = _as_float(x)
+    mu = float(mu)
+    rho = float(rho)
+
+    def f(s, xc):
+        return s**n * _i_n_arr(xc, rho * s * s - mu, n + 1)
+
+    return _s_quadrature(x, rho, f)
+
+
+def j_0(x: ArrayLike, mu: float, rho: float) -> NDArray[np.complex128]:
+    """``J_0(x; mu, rho) = int_0^x exp(i mu u^2/2) I_0(u; rho) du`` (Beck & Longuski Eqs. 42, 44, 63).
+
+    ``= int_0^1 [exp(i x^2 (mu - rho s^2)/2) - 1] / (i (mu - rho s^2)) ds``.
+    """
+    return j_n(x, mu, rho, 0)
+
+
+def int_i_n(x: ArrayLike, rho: float, n: int) -> NDArray[np.complex128]:
+    """``int_0^x I_n(u; rho) du = x I_n(x; rho) - I_{n+1}(x; rho)`` (by parts).
+
+    For the upstairs family ``int_0^x I_un(u; lam) du = int_i_n(x, -lam, n)``
+    (Beck & Longuski Eqs. 78-80).
+    """
+    x = _as_float(x)
+    return x * i_n(x, rho, n) - i_n(x, rho, n + 1)
+
+
+def int_i_un(x: ArrayLike, lam: float, n: int) -> NDArray[np.complex128]:
+    """``int_0^x I_un(u; lam) du`` (Beck & Longuski Eqs. 78-80)."""
+    return int_i_n(x, -float(lam), n)
+
+
+def int_i_dn(x: ArrayLike, lam: float, n: int) -> NDArray[np.complex128]:
+    """``int_x^inf I_dn(u; lam) du`` (Beck & Longuski Eqs. 81-82), ``x > 0``.
+
+    ``= I_{d,n-1}(x) - x I_dn(x)`` for ``n >= 1`` (Eq. 81 reduces to this).
+    Erratum: Eq. 82 prints ``x I_d1 - I_d0``, the negative of the integral.
+    For ``n = 0`` (Abel sense) ``(i/lam) exp(i lam x^2/2) - x I_d0(x)``.
+    """
+    x = _as_float(x)
+    lam = float(lam)
+    if n == 0:
+        return (1j / lam) * np.exp(0.5j * lam * x * x) - x * i_dn(x, lam, 0)
+    return i_dn(x, lam, n - 1) - x * i_dn(x, lam, n)
+
+
+def _n_integral(x: NDArray, mu: float, rho: float) -> NDArray[np.complex128]:
+    """``int_0^x u exp(i mu u^2/2) I_0(u; rho) du = int_0^1 I_2(x; rho s^2 - mu) ds``."""
+
+    def f(s, xc):
+        return _i_n_arr(xc, rho * s * s - mu, 2)
+
+    return _s_quadrature(x, rho, f)
+
+
+def int_j0(x: ArrayLike, mu: float, rho: float) -> NDArray[np.complex128]:
+    """``int_0^x J_0(u; mu, rho) du = x J_0(x) - int_0^x u e^{i mu u^2/2} I_0(u; rho) du`` (by parts).
+
+    The integral of ``J_0`` needed by the transverse velocity under axial force
+    (Beck & Longuski Eqs. 53-54, 78-82, evaluated without their series split).
+    """
+    x = _as_float(x)
+    return x * j_0(x, mu, rho) - _n_integral(x, float(mu), float(rho))
+
+
+def _dquot(x: NDArray, lam: float, c: NDArray) -> NDArray[np.complex128]:
+    """``D = [I_0(x; lam - c) - I_0(x; lam)] / (i c) = int_0^x e^{-i lam w^2/2} (e^{i c w^2/2} - 1)/(i c) dw``.
+
+    Direct difference for ``|c| x^2 > 1``, else the series
+    ``sum_k (i c/2)^k / (2 (k+1)!) I_{2k+2}(x; lam)``.
+    """
+    x, c = np.broadcast_arrays(x, c)
+    out = np.empty(x.shape, dtype=complex)
+    small = np.abs(c) * x * x <= 1.0
+    big = ~small
+    if np.any(big):
+        xb, cb = x[big], c[big]
+        d = lam - cb
+        # I_0(x; d) with array d: x F_0(d x^2/2)
+        i0d = xb * _Fn(0.5 * d * xb * xb, 0)
+        i0l = xb * _Fn(0.5 * lam * xb * xb, 0)
+        out[big] = (i0d - i0l) / (1j * cb)
+    if np.any(small):
+        xs, cs = x[small], c[small]
+        acc = np.zeros(xs.shape, dtype=complex)
+        coef = np.ones(xs.shape, dtype=complex)
+        fact = 1.0
+        for k in range(0, 22):
+            fact *= k + 1
+            acc = acc + coef / (2.0 * fact) * i_n(xs, lam, 2 * k + 2)
+            coef = coef * (0.5j * cs)
+        out[small] = acc
+    return out
+
+
+def chirp_int_j0(x: ArrayLike, lam: float, mu: float, rho: float) -> NDArray[np.complex128]:
+    """``int_0^x exp(-i lam w^2/2) J_0(w; mu, rho) dw``: the double integral behind Eq. 84.
+
+    Needed for the axial velocity with the small transverse angles kept
+    (Beck & Longuski Eq. 84, 'integrating phi directly'). Evaluated as
+    ``int_0^1 [I_0(x; lam - c) - I_0(x; lam)] / (i c) ds``, ``c = mu - rho s^2``.
+    """
+    x = _as_float(x)
+    lam, mu, rho = float(lam), float(mu), float(rho)
+
+    def f(s, xc):
+        c = mu - rho * s * s
+        return _dquot(xc, lam, c + 0.0 * xc)
+
+    # phase in s: (rho s^2) x^2 / 2 plus the lam - c shift; rate |rho| covers it
+    return _s_quadrature(x, max(abs(rho), 1e-300), f)
