@@ -21,9 +21,30 @@ Method
   This yields the smooth auxiliary ei_aux(x) = Ei(x) exp(-i x) = g + i f
   (DLMF 6.2.17-18) directly, and Ei = ei_aux * exp(i x).
 
-Accuracy and speed: see the numbers at the end of this docstring
-(measured against mpmath at 40 digits, ``tests/special/test_expint.py``;
-speed from ``benchmarks/bench_special.py``).
+Accuracy (measured: ``benchmarks/bench_special.py --accuracy``, mpmath at
+60 digits, 1000 log-uniform points per range; relative |error|/|Ei|)::
+
+    x range          max      median
+    1e-8 .. 1        2.7e-16  5.6e-17
+    1 .. 6           2.9e-15  3.8e-16   (sici)
+    6 .. 10          2.4e-15  5.5e-16   (sici)
+    10 .. 1e3        3.7e-16  8.8e-17   (continued fraction above 12)
+    1e3 .. 1e15      3.4e-16  8.4e-17
+
+Target 1e-14. The slow test sweep repeats it with 5000 points per range.
+
+Speed (``benchmarks/bench_special.py``, 1e6 points, process CPU time,
+ns/point; "moderate" = x uniform on [0, 10], "wide" = log-uniform on
+[1e-3, 1e8])::
+
+    function                       moderate   wide
+    scipy.special.sici (real)        50.4     55.3
+    scipy.special.exp1(-1j x)      1341.6   1219.5
+    ei                               75.5    203.5
+    ei_aux                          163.0    179.6
+    ei_integral                     255.9    286.1
+    ei_sq_integral (rho = 2)        460.1    448.1
+    mpmath ci + si (dps 20)         1.1e5    1.3e5
 
 References
 ----------

@@ -23,10 +23,37 @@ Method
 scipy's ``fresnel`` alone rounds x*x before the sine, so its tail
 E(x) - (1 - i)/2 has relative error ~ 1.7e-16 x^2 (1e-8 at x = 1e4).
 
-Accuracy (measured against mpmath at 40 digits, see ``tests/special``):
-FILLED IN BELOW after measurement.
+Accuracy (measured: ``benchmarks/bench_special.py --accuracy``, mpmath at
+60 digits, 1000 log-uniform points of both signs per range; the slow test
+sweep repeats it with 3000 points per range)::
 
-Speed (``benchmarks/bench_special.py``, 1e6 points): FILLED IN BELOW.
+    |x| range        E max    E median   tail max  tail median
+    1e-8 .. 1        2.9e-16  3.9e-18    5.8e-16   3.0e-17
+    1 .. 6           4.5e-16  1.0e-16    3.3e-15   5.3e-16   (scipy branch)
+    6 .. 10          1.1e-16  4.3e-17    4.8e-16   1.4e-16   (asymptotic)
+    10 .. 1e3        1.1e-16  4.4e-17    5.0e-16   1.3e-16
+    1e3 .. 1e6       1.0e-16  4.4e-17    5.3e-16   1.4e-16
+    1e6 .. 1e8       1.1e-16  4.2e-17    5.0e-16   1.3e-16
+    1e8 .. 1e15      1.0e-16  4.1e-17    4.8e-16   1.2e-16
+
+(tail = E(x) - sgn(x)(1 - i)/2; all relative, |error|/|value|). Targets:
+2e-15 for E, 1e-14 for the tail. The tail's worst case, 3.3e-15, is
+scipy's rounded x*x just below the switch at |x| = 5.5.
+
+Speed (``benchmarks/bench_special.py``, 1e6 points, process CPU time,
+ns/point on a shared 2-core machine; "moderate" = uniform on [-10, 10],
+"wide" = log-uniform |x| on [1e-3, 1e8])::
+
+    function                  moderate   wide
+    scipy.special.fresnel      110.6     95.7
+    fresnel_e                  170.8    155.0   (1.5x, 1.6x scipy)
+    fresnel_tail               159.3    138.2
+    fresnel_aux                189.9    163.4
+    exp_i_pi_half_sq           100.4     96.7
+    fresnel_e_integral         249.8    246.7
+    fresnel_e2                 186.0    231.2
+    fresnel_e_boersma          263.4    277.0
+    mpmath (dps 20)           3.9e5    2.2e6
 
 References
 ----------
@@ -93,7 +120,8 @@ _KMAX = 12
 _F_COEF = [(-1) ** m * float(_dfact(4 * m - 1)) for m in range(_KMAX + 1)]
 _G_COEF = [(-1) ** m * float(_dfact(4 * m + 1)) for m in range(_KMAX + 1)]
 
-# |x| bins for the asymptotic branch, with the number of terms each needs.
+# |x| bins for the asymptotic branch, with the number of terms each needs
+# (the bin of the smallest |x| of a call sets the truncation for all of it).
 _BIN_EDGES = (_X_ASYM, 7.0, 12.0, 50.0, np.inf)
 _BIN_TERMS = tuple(_n_terms(e) for e in _BIN_EDGES[:-1])
 assert max(_BIN_TERMS) <= _KMAX
@@ -172,23 +200,16 @@ def _aux_asym(ax: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
 
 
 def _aux_asym_raw(ax: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
-    """Auxiliary functions f(x), g(x) for x > _X_ASYM (DLMF 7.12.2-3, asymptotic)."""
+    """Auxiliary functions f(x), g(x) for x > _X_ASYM (DLMF 7.12.2-3, asymptotic).
+
+    One truncation for the whole array, the one its smallest |x| needs
+    (splitting by bins costs more in index arrays than the saved terms).
+    """
     if ax.size == 0:
         return ax.copy(), ax.copy()
-    b = np.searchsorted(_BIN_EDGES, ax, side="right") - 1  # NaN sorts last
-    np.clip(b, 0, len(_BIN_TERMS) - 1, out=b)
-    b0, b1 = b.min(), b.max()
-    if b0 == b1:
-        return _aux_asym_terms(ax, _BIN_TERMS[b0])  # one bin: no index arrays
-    f = np.empty_like(ax)
-    g = np.empty_like(ax)
-    for k in range(b0, b1 + 1):
-        idx = np.flatnonzero(b == k)  # index arrays: much faster than boolean masks
-        if idx.size:
-            fk, gk = _aux_asym_terms(ax.take(idx), _BIN_TERMS[k])
-            f.put(idx, fk)
-            g.put(idx, gk)
-    return f, g
+    amin = np.fmin.reduce(ax, axis=None)  # ignores NaN
+    b = int(np.searchsorted(_BIN_EDGES, amin, side="right")) - 1 if amin == amin else 0
+    return _aux_asym_terms(ax, _BIN_TERMS[min(max(b, 0), len(_BIN_TERMS) - 1)])
 
 
 def _aux_asym_terms(a: NDArray[np.float64], K: int) -> tuple[NDArray, NDArray]:
@@ -628,8 +649,15 @@ def fresnel_e2_boersma(y: ArrayLike) -> NDArray[np.complex128] | complex:
     Notes
     -----
     Boersma's published maximum errors are 1.6e-9 (Eq. 60) and 0.5e-9
-    (Eq. 61), on C and S. Measured here against the exact E_2 (absolute
-    error of the complex value): FILLED IN BELOW.
+    (Eq. 61). Measured here against the exact E_2, absolute error of the
+    complex value, with Table 1 exactly as printed: <= 1.6e-9 for y <= 2.5,
+    rising to 2.8e-9 just below y = 4 (C: 1.9e-9, S: 2.6e-9); 1.5e-9 just
+    above y = 4, <= 0.6e-9 for y > 5, ~1e-10 beyond y = 20. The excess
+    over the published bounds sits at y ~ 4, where every power
+    (y/4)^(n+1/2) is ~1 and the rounding of the 12 printed coefficients
+    to 9 decimals (up to 12 * 5e-10 in the sum) shows; it is not a single
+    mistyped coefficient (that would give errors of 1e-7 or more).
+    ``tests/special/test_fresnel.py::test_boersma_error_bound`` pins these.
     """
     ya = _as_float_array(y)
     if np.any(ya < 0):
