@@ -8,6 +8,8 @@ from __future__ import annotations
 import mpmath as mp
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from rigidspin.special import fresnel as F
 from rigidspin.special.fresnel import (
@@ -137,7 +139,7 @@ def test_derivative_is_phase_factor_small_x():
     d = (8 * (fresnel_e(x + h) - fresnel_e(x - h)) - (fresnel_e(x + 2 * h) - fresnel_e(x - 2 * h)))
     d /= 12 * h
     # truncation h^4 |E^(5)|/30 <~ 1.6e-15 (4 pi)^4 / 30 = 1.3e-12, rounding ~ 1e-16 / h
-    np.testing.assert_allclose(d, exp_i_pi_half_sq(x), rtol=0, atol=1e-11)
+    np.testing.assert_allclose(d, np.exp(-0.5j * np.pi * x * x), rtol=0, atol=1e-11)
 
 
 def test_derivative_of_tail_large_x():
@@ -291,8 +293,26 @@ def test_scalar_and_shape():
     for fn in (fresnel_e, fresnel_tail, fresnel_aux, fresnel_e_integral, exp_i_pi_half_sq,
                fresnel_e_boersma):
         assert fn(x).shape == (3, 4)
+        np.testing.assert_array_equal(fn(x).ravel(), fn(x.ravel()))
+        np.testing.assert_array_equal(fn(x.T), fn(x).T)  # non-contiguous input
+    assert fresnel_e([1, 2]).shape == (2,)
     assert fresnel_e2(np.abs(x)).shape == (3, 4)
     assert fresnel_e(np.array([])).shape == (0,)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.floats(allow_nan=False, allow_infinity=False, width=64))
+def test_property_any_finite_double(x):
+    e = fresnel_e(x)
+    t = fresnel_tail(x)
+    assert np.isfinite(e) and np.isfinite(t)
+    assert fresnel_e(-x) == -e
+    # |E| <= max over the real line (~0.9745 at x ~ 1.2 ... bounded by 1) and
+    # for |x| > 1 the tail is bounded by its first asymptotic term ~ 1/(pi |x|)
+    assert abs(e) <= 1.0
+    if 1.0 < abs(x) < 1e300:
+        assert abs(t) <= (1.0 + 1e-15) / (np.pi * abs(x))
+    assert abs(abs(exp_i_pi_half_sq(x)) - 1.0) <= 3e-16
 
 
 @pytest.mark.slow
