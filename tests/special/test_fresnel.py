@@ -159,7 +159,7 @@ def test_exp_i_pi_half_sq_against_mpmath():
     v = exp_i_pi_half_sq(x)
     with mp.workdps(60):
         err = max(abs(complex(vi) - mp.expjpi(-mp.mpf(float(xi)) ** 2 / 2)) for vi, xi in zip(v, x))
-    assert float(err) <= 4e-16
+    assert float(err) <= 8e-16
     assert abs(abs(v) - 1).max() <= 3e-16
 
 

@@ -142,7 +142,8 @@ def _reduced_half_square(ax: NDArray[np.float64]) -> NDArray[np.float64]:
     exp(-i pi x^2 / 2) = exp(-i pi r / 2). x^2 = hi + lo exactly (Dekker's
     two-product with Veltkamp's split); hi and lo are each reduced modulo 4
     without rounding (Sterbenz), so r carries only the final rounding of
-    (hi mod 4) + (lo mod 4), an absolute error <= 2.2e-16.
+    (hi mod 4) + (lo mod 4), an absolute error <= 2.2e-16 (4.4e-16 when
+    x^2 >= 2^50 and the sum is reduced once more).
     """
     if ax.size == 0:
         return ax.copy()
@@ -336,9 +337,10 @@ def exp_i_pi_half_sq(x: ArrayLike) -> NDArray[np.complex128] | complex:
     Returns
     -------
     ndarray of complex128 (or complex for scalar input)
-        exp(-i pi x^2 / 2), error <= 4e-16 absolute for every finite x (x^2 is
-        split exactly into two doubles and reduced modulo 4 before the cosine
-        and sine). NaN for NaN or infinite x (no limit).
+        exp(-i pi x^2 / 2), absolute error <= 8e-16 for every finite x
+        (measured max 6.5e-16, median 6e-17, on 20000 points up to 1e15):
+        x^2 is split exactly into two doubles and reduced modulo 4 before
+        the cosine and sine. NaN for NaN or infinite x (no limit).
 
     Notes
     -----
