@@ -38,13 +38,13 @@ ns/point; "moderate" = x uniform on [0, 10], "wide" = log-uniform on
 [1e-3, 1e8])::
 
     function                       moderate   wide
-    scipy.special.sici (real)        50.4     55.3
-    scipy.special.exp1(-1j x)      1341.6   1219.5
-    ei                               75.5    203.5
-    ei_aux                          163.0    179.6
-    ei_integral                     255.9    286.1
-    ei_sq_integral (rho = 2)        460.1    448.1
-    mpmath ci + si (dps 20)         1.1e5    1.3e5
+    scipy.special.sici (real)        51.9     51.8
+    scipy.special.exp1(-1j x)      1301.7   1239.5
+    ei                               64.9    190.6
+    ei_aux                          166.6    153.2
+    ei_integral                     231.0    228.5
+    ei_sq_integral (rho = 2)        403.3    403.4
+    mpmath ci + si (dps 20)         9.9e4    1.0e5
 
 References
 ----------
@@ -59,7 +59,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy import special as _sc
 
-from .fresnel import _X_ASYM, _core, exp_i_pi_half_sq
+from .fresnel import _X_ASYM, _core, _put_complex, exp_i_pi_half_sq
 
 __all__ = ["ei", "ei_aux", "ei_integral", "ei_sq_integral"]
 
@@ -77,30 +77,67 @@ def _check_x(xa: NDArray[np.float64], name: str) -> None:
         )
 
 
+def _split(mask: NDArray[np.bool_]):
+    """(indices where mask, indices where not): index arrays, not boolean masks (faster)."""
+    return np.flatnonzero(mask), np.flatnonzero(~mask)
+
+
 def _cf_aux(x: NDArray[np.float64]) -> NDArray[np.complex128]:
-    """Ei(x) exp(-i x) = 1/t for x > _X_CF by the backward continued fraction."""
+    """Ei(x) exp(-i x) = 1/t for x > _X_CF by the backward continued fraction.
+
+    Two groups at most: x < 60 at the depth its smallest x needs, x >= 60 at 8.
+    """
+    x = np.ascontiguousarray(x)
+    if x.size == 0:
+        return np.empty(x.shape, dtype=np.complex128)
+    amin = np.fmin.reduce(x, axis=None)
+    if not amin < 60.0:  # all >= 60 (or NaN)
+        return _cf_eval(x, _CF_BINS[-1][1])
+    near = x < 60.0
+    if near.all():
+        return _cf_eval(x, _cf_depth(amin))
+    i_near, i_far = _split(near)
     out = np.empty(x.shape, dtype=np.complex128)
-    edges = [b[0] for b in _CF_BINS] + [np.inf]
-    for (lo, n), hi in zip(_CF_BINS, edges[1:]):
-        sel = (x >= lo) & (x < hi) if hi != np.inf else (x >= lo) | np.isnan(x)
-        if not sel.any():
-            continue
-        xs = x[sel]
-        # t = p + i q; tail of the fraction started at z + 2n + 1, z = -i x
-        p = np.full(xs.shape, 2.0 * n + 1.0)
-        q = -xs
-        for k in range(n, 0, -1):
-            # DLMF 6.9.1 (even form): t_k = z + (2k - 1) - k^2 / t_{k+1}
-            d = p * p + q * q
-            kk = float(k * k)
-            p, q = (2.0 * k - 1.0) - kk * p / d, kk * q / d - xs
-        d = p * p + q * q
-        o = np.empty(xs.shape, dtype=np.complex128)
-        o.real = p / d  # E_1(z) exp(z) = 1/t
-        o.imag = -q / d
-        o[np.isinf(xs)] = 0.0
-        out[sel] = o
+    out.put(i_near, _cf_eval(x.take(i_near), _cf_depth(amin)))
+    out.put(i_far, _cf_eval(x.take(i_far), _CF_BINS[-1][1]))
     return out
+
+
+def _cf_depth(xmin: float) -> int:
+    depth = _CF_BINS[0][1]
+    for lo, n in _CF_BINS:
+        if xmin >= lo:
+            depth = n
+    return depth
+
+
+def _cf_eval(xs: NDArray[np.float64], n: int) -> NDArray[np.complex128]:
+    """1/t, t = z + 1 - 1^2/(z + 3 - 2^2/(z + 5 - ...)), z = -i x, depth n (DLMF 6.9.1)."""
+    # t = p + i q; tail of the fraction started at z + 2n + 1
+    p = np.full(xs.shape, 2.0 * n + 1.0)
+    q = -xs
+    d = np.empty_like(p)
+    w = np.empty_like(p)
+    for k in range(n, 0, -1):
+        # even form: t_k = z + (2k - 1) - k^2 / t_{k+1};  k^2/t = (k^2/|t|^2) conj(t)
+        np.multiply(p, p, out=d)
+        np.multiply(q, q, out=w)
+        d += w
+        np.divide(float(k * k), d, out=w)
+        p *= w
+        np.subtract(2.0 * k - 1.0, p, out=p)
+        q *= w
+        q -= xs
+    np.multiply(p, p, out=d)
+    np.multiply(q, q, out=w)
+    d += w
+    o = np.empty(xs.shape, dtype=np.complex128)
+    o.real = p / d  # E_1(z) exp(z) = 1/t
+    o.imag = -q / d
+    inf = np.isinf(xs)
+    if inf.any():
+        o[inf] = 0.0
+    return o
 
 
 def _ei_parts(xa: NDArray[np.float64], want: str) -> NDArray[np.complex128]:
@@ -109,35 +146,52 @@ def _ei_parts(xa: NDArray[np.float64], want: str) -> NDArray[np.complex128]:
 
 
 def _ei_parts_raw(xa: NDArray[np.float64], want: str) -> NDArray[np.complex128]:
+    xa = np.ascontiguousarray(xa)
     out = np.empty(xa.shape, dtype=np.complex128)
     small = xa <= _X_CF
-    if small.any():
-        xs = xa[small]
+    n_small = int(np.count_nonzero(small))
+    if n_small == xa.size:
+        idx_s, idx_l = None, None
+    elif n_small == 0:
+        idx_s, idx_l = None, None
+    else:
+        idx_s, idx_l = _split(small)
+    if n_small:
+        xs = xa if idx_s is None else xa.take(idx_s)
         si, ci = _sc.sici(xs)
         re = -ci  # Ei = -Ci - i (Si - pi/2)   (DLMF 6.2.1 with z = -i x, 6.5.5-6)
         im = 0.5 * np.pi - si
         if want == "aux":
             c, s = np.cos(xs), np.sin(xs)
             re, im = re * c + im * s, im * c - re * s  # times exp(-i x)
-            re = np.where(xs == 0, np.inf, re)
-            im = np.where(xs == 0, np.nan, im)
-        out.real[small] = re
-        out.imag[small] = im
-    large = ~small
-    if large.any():
-        xl = xa[large]
-        a = _cf_aux(xl)
-        if want == "aux":
-            out[large] = a
-        else:
-            fin = np.isfinite(xl)
-            xf = np.where(fin, xl, 0.0)
-            ph = np.empty(xl.shape, dtype=np.complex128)
-            ph.real = np.cos(xf)
-            ph.imag = np.sin(xf)
-            v = a * ph  # Ei = (g + i f) exp(i x)   (DLMF 6.2.17-20)
-            v[np.isinf(xl)] = 0.0
-            out[large] = v
+            zero = xs == 0
+            if zero.any():
+                re[zero] = np.inf
+                im[zero] = np.nan
+        if idx_s is None:
+            out.real, out.imag = re, im
+            return out
+        _put_complex(out, idx_s, re, im)
+    xl = xa if idx_l is None else xa.take(idx_l)
+    a = _cf_aux(xl)
+    if want != "aux":
+        fin = np.isfinite(xl)
+        all_fin = bool(fin.all())
+        xf = xl if all_fin else np.where(fin, xl, 0.0)
+        c, s = np.cos(xf), np.sin(xf)
+        # Ei = (g + i f) exp(i x)   (DLMF 6.2.17-20), a = g + i f
+        ar, ai = a.real, a.imag
+        re = ar * c - ai * s
+        im = ar * s + ai * c
+        if not all_fin:
+            inf = np.isinf(xl)
+            re[inf] = 0.0
+            im[inf] = 0.0
+        a = np.empty(xl.shape, dtype=np.complex128)
+        a.real, a.imag = re, im
+    if idx_l is None:
+        return a
+    out.put(idx_l, a)
     return out
 
 

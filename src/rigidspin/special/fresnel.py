@@ -45,15 +45,18 @@ ns/point on a shared 2-core machine; "moderate" = uniform on [-10, 10],
 "wide" = log-uniform |x| on [1e-3, 1e8])::
 
     function                  moderate   wide
-    scipy.special.fresnel      110.6     95.7
-    fresnel_e                  170.8    155.0   (1.5x, 1.6x scipy)
-    fresnel_tail               159.3    138.2
-    fresnel_aux                189.9    163.4
-    exp_i_pi_half_sq           100.4     96.7
-    fresnel_e_integral         249.8    246.7
-    fresnel_e2                 186.0    231.2
-    fresnel_e_boersma          263.4    277.0
-    mpmath (dps 20)           3.9e5    2.2e6
+    scipy.special.fresnel      106.5     85.6
+    fresnel_e                  145.5    142.9   (1.4x, 1.7x scipy)
+    fresnel_tail               146.5    160.2
+    fresnel_aux                186.0    163.2
+    exp_i_pi_half_sq            79.9     84.5
+    fresnel_e_integral         254.5    222.1
+    fresnel_e2                 186.2    222.9
+    fresnel_e_boersma          258.8    258.4
+    mpmath (dps 20)           3.1e5    1.7e6
+
+Timings on this machine vary by +-20 % from run to run; two runs of the
+present code gave 1.4x-1.7x scipy's time for fresnel_e.
 
 References
 ----------
@@ -185,7 +188,7 @@ def _reduced_half_square(ax: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def _cis_minus_pi_half(r: NDArray[np.float64]) -> NDArray[np.complex128]:
-    """exp(-i pi r / 2) for reduced r in [-2, 2]."""
+    """exp(-i pi r / 2) for reduced r in [-2.125, 2.125]."""
     th = r * (0.5 * np.pi)
     out = np.empty(r.shape, dtype=np.complex128)
     out.real = np.cos(th)
