@@ -253,9 +253,10 @@ def ei_integral(x: ArrayLike) -> NDArray[np.complex128] | complex:
     -------
     ndarray of complex128 (or complex for scalar input)
         0 at x = 0, i at x = inf (the limit), NaN for NaN. Absolute error
-        <= 1e-15 (|value| ~ 1): for large x it is
-        i + exp(i x) (x ei_aux(x) - i), whose oscillating part ~ 1/x^2 keeps
-        absolute (not relative) accuracy.
+        <= 2e-15 (|value| <~ 1; measured max 2e-15 for 1 < x < 12, where
+        sici's error enters, 3e-16 elsewhere). For large x it is
+        i + exp(i x) (x ei_aux(x) - i); the oscillating part ~ exp(i x)/x
+        has absolute, not relative, accuracy.
     """
     xa = np.asarray(x, dtype=np.float64)
     _check_x(xa, "ei_integral")
