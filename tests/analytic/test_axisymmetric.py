@@ -28,7 +28,8 @@ ATT_TOL = 1e-10 * RAD  # attitude vs DOP853 rtol 1e-13 over >= 100 revolutions
 OMEGA_TOL = 1e-12  # relative to max |omega| over the run
 N_REV = 100
 
-T_BIG = 1.0e6  # s, horizon of the flow and residual checks (slow spin-up cases)
+T_BIG = 1.0e6  # s, horizon of the flow and residual checks (theorem 5; slow sweep)
+T_MID = 1.0e4  # s, the same for the slow spin-up cases outside the slow sweep
 T_LOWK = 1.0e4  # s, the same for the small-k cases (their rates grow as U t)
 
 
@@ -276,11 +277,12 @@ def test_theorem5_angular_momentum_conserved_at_large_t():
     assert err <= 5e-15
 
 
-def _theorem_cases():
+def _theorem_cases(T_slow=T_MID):
     """(id, name, I, I3, omega0, R0, torque kwargs, horizon T) for the large-t checks.
 
-    "slow": torques that change the rates by O(1) over T_BIG = 1e6 s (large k);
+    "slow": torques that change the rates by O(1) over T_slow (large k, up to ~1e3);
     "lowk": torques with k = |gamma|/sqrt(U) = 2.5 (see run_theorem2), over T_LOWK.
+    Theorem 5 runs to T_BIG.
     """
     rng = np.random.default_rng(9)
     cases = []
@@ -291,13 +293,14 @@ def _theorem_cases():
         w4 = w0.copy()
         w4[2] = 0.0
         cases.append((f"theorem5-{shape}", "theorem5", I, I3, w0, R0, dict(), T_BIG))
-        # slow spin-up: rates stay O(1) rad/s up to T_BIG
-        cases.append((f"theorem2-{shape}-slow", "theorem2", I, I3, w0, R0,
-                      dict(M3=-1.5 * I3 * w0[2] / T_BIG), T_BIG))
-        cases.append((f"theorem3-{shape}-slow", "theorem3", I, I3, w0, R0,
-                      dict(magnitude=0.7 * I / T_BIG, phase=rng.uniform(-3, 3)), T_BIG))
-        cases.append((f"theorem4-{shape}-slow", "theorem4", I, I3, w4, R0,
-                      dict(M1=0.4 * I / T_BIG, M2=-0.3 * I / T_BIG), T_BIG))
+        # slow spin-up: rates stay O(1) rad/s up to T_slow
+        T = T_slow
+        cases.append((f"theorem2-{shape}-slow-{T:g}", "theorem2", I, I3, w0, R0,
+                      dict(M3=-1.5 * I3 * w0[2] / T), T))
+        cases.append((f"theorem3-{shape}-slow-{T:g}", "theorem3", I, I3, w0, R0,
+                      dict(magnitude=0.7 * I / T, phase=rng.uniform(-3, 3)), T))
+        cases.append((f"theorem4-{shape}-slow-{T:g}", "theorem4", I, I3, w4, R0,
+                      dict(M1=0.4 * I / T, M2=-0.3 * I / T), T))
         # k = 2.5
         k = 2.5
         U = (np.hypot(w0[0], w0[1]) / k) ** 2
@@ -322,10 +325,13 @@ def _evaluate(name, t, I, I3, w0, R0, kw, t_origin=0.0):
         return ax.theorem2(t, I, I3, kw["M3"], w0, R0)
     if name == "theorem4":
         return ax.theorem4(t, I, I3, kw["M1"], kw["M2"], w0, R0)
-    # theorem3: the torque angle at the new origin, rate t_origin + phase, from the
-    # double inputs at 40 digits (the rate is the theorem's, from the original r0)
+    # theorem3: the torque angle at the new origin, rate t_origin + phase, at 40 digits.
+    # The rate is the theorem's, exactly (I3 - I)/I r0 of the double inputs (theorem3
+    # evaluates it in double-double): the double-rounded theorem3_rate would shift the
+    # angle by ~1e-16 |rate| t_origin, and this motion amplifies a torque-angle error
+    # ~5e4 times in the attitude over 4e5 s (measured), far above round-off.
     mp.mp.dps = 40
-    rate = mp.mpf(ax.theorem3_rate(I, I3, kw["r0_orig"]))
+    rate = (mp.mpf(I3) - mp.mpf(I)) / mp.mpf(I) * mp.mpf(kw["r0_orig"])
     ph = float(mp.fmod(rate * mp.mpf(t_origin) + mp.mpf(kw["phase"]), 2 * mp.pi))
     return ax.theorem3(t, I, I3, kw["magnitude"], ph, w0, R0)
 
@@ -341,7 +347,14 @@ def _torque(name, t, I, I3, kw):
     return np.zeros(3)
 
 
-@pytest.mark.parametrize("case", _theorem_cases(), ids=lambda c: c[0])
+SLOW_CASES = [c for c in _theorem_cases(T_BIG) if "slow" in c[0]]
+
+
+@pytest.mark.parametrize(
+    "case",
+    _theorem_cases() + [pytest.param(c, marks=pytest.mark.slow) for c in SLOW_CASES],
+    ids=lambda c: c[0],
+)
 def test_flow_property(case):
     """Restarting from the state at t1 reproduces the direct solution at t2."""
     _, name, I, I3, w0, R0, kw, T = case
@@ -359,7 +372,11 @@ def test_flow_property(case):
     assert np.abs(w2 - w2r).max() <= tol_att * wmax + 50 * EPS * wmax
 
 
-@pytest.mark.parametrize("case", _theorem_cases(), ids=lambda c: c[0])
+@pytest.mark.parametrize(
+    "case",
+    _theorem_cases() + [pytest.param(c, marks=pytest.mark.slow) for c in SLOW_CASES],
+    ids=lambda c: c[0],
+)
 def test_ode_residual_at_large_t(case):
     """Euler's equations (Romano Eq. 3) and Eq. 4 by central differences at t = 0.9 T."""
     _, name, I, I3, w0, R0, kw, T = case

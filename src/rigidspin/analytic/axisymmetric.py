@@ -316,6 +316,10 @@ def theorem3(
     The body torque is ``M_B(t) = magnitude [cos(rate t + phase), sin(rate t + phase), 0]``
     with ``rate = theorem3_rate(I, I3, r0) = (I3 - I)/I r0`` (no axial torque,
     so ``r = r0`` stays constant). Romano's Eq. 53 is the case ``phase = 0``.
+    The torque is taken to turn at exactly ``(I3 - I)/I r0`` of the given doubles
+    (the phase ``f`` is formed in double-double); a torque model using the rounded
+    double rate drifts from it by ~1e-16 ``|rate| t`` rad in angle, and that input
+    difference can be amplified in the attitude over long horizons.
 
     Parameters
     ----------
