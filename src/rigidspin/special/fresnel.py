@@ -23,10 +23,40 @@ Method
 scipy's ``fresnel`` alone rounds x*x before the sine, so its tail
 E(x) - (1 - i)/2 has relative error ~ 1.7e-16 x^2 (1e-8 at x = 1e4).
 
-Accuracy (measured against mpmath at 40 digits, see ``tests/special``):
-FILLED IN BELOW after measurement.
+Accuracy (measured: ``benchmarks/bench_special.py --accuracy``, mpmath at
+60 digits, 1000 log-uniform points of both signs per range; the slow test
+sweep repeats it with 3000 points per range)::
 
-Speed (``benchmarks/bench_special.py``, 1e6 points): FILLED IN BELOW.
+    |x| range        E max    E median   tail max  tail median
+    1e-8 .. 1        2.9e-16  3.9e-18    5.8e-16   3.0e-17
+    1 .. 6           4.5e-16  1.0e-16    3.3e-15   5.3e-16   (scipy branch)
+    6 .. 10          1.1e-16  4.3e-17    4.8e-16   1.4e-16   (asymptotic)
+    10 .. 1e3        1.1e-16  4.4e-17    5.0e-16   1.3e-16
+    1e3 .. 1e6       1.0e-16  4.4e-17    5.3e-16   1.4e-16
+    1e6 .. 1e8       1.1e-16  4.2e-17    5.0e-16   1.3e-16
+    1e8 .. 1e15      1.0e-16  4.1e-17    4.8e-16   1.2e-16
+
+(tail = E(x) - sgn(x)(1 - i)/2; all relative, |error|/|value|). Targets:
+2e-15 for E, 1e-14 for the tail. The tail's worst case, 3.3e-15, is
+scipy's rounded x*x just below the switch at |x| = 5.5.
+
+Speed (``benchmarks/bench_special.py``, 1e6 points, process CPU time,
+ns/point on a shared 2-core machine; "moderate" = uniform on [-10, 10],
+"wide" = log-uniform |x| on [1e-3, 1e8])::
+
+    function                  moderate   wide
+    scipy.special.fresnel      106.5     85.6
+    fresnel_e                  145.5    142.9   (1.4x, 1.7x scipy)
+    fresnel_tail               146.5    160.2
+    fresnel_aux                186.0    163.2
+    exp_i_pi_half_sq            79.9     84.5
+    fresnel_e_integral         254.5    222.1
+    fresnel_e2                 186.2    222.9
+    fresnel_e_boersma          258.8    258.4
+    mpmath (dps 20)           3.1e5    1.7e6
+
+Timings on this machine vary by +-20 % from run to run; two runs of the
+present code gave 1.4x-1.7x scipy's time for fresnel_e.
 
 References
 ----------
@@ -93,7 +123,8 @@ _KMAX = 12
 _F_COEF = [(-1) ** m * float(_dfact(4 * m - 1)) for m in range(_KMAX + 1)]
 _G_COEF = [(-1) ** m * float(_dfact(4 * m + 1)) for m in range(_KMAX + 1)]
 
-# |x| bins for the asymptotic branch, with the number of terms each needs.
+# |x| bins for the asymptotic branch, with the number of terms each needs
+# (the bin of the smallest |x| of a call sets the truncation for all of it).
 _BIN_EDGES = (_X_ASYM, 7.0, 12.0, 50.0, np.inf)
 _BIN_TERMS = tuple(_n_terms(e) for e in _BIN_EDGES[:-1])
 assert max(_BIN_TERMS) <= _KMAX
@@ -114,7 +145,8 @@ def _reduced_half_square(ax: NDArray[np.float64]) -> NDArray[np.float64]:
     exp(-i pi x^2 / 2) = exp(-i pi r / 2). x^2 = hi + lo exactly (Dekker's
     two-product with Veltkamp's split); hi and lo are each reduced modulo 4
     without rounding (Sterbenz), so r carries only the final rounding of
-    (hi mod 4) + (lo mod 4), an absolute error <= 2.2e-16.
+    (hi mod 4) + (lo mod 4), an absolute error <= 2.2e-16 (4.4e-16 when
+    x^2 >= 2^50 and the sum is reduced once more).
     """
     if ax.size == 0:
         return ax.copy()
@@ -156,7 +188,7 @@ def _reduced_half_square(ax: NDArray[np.float64]) -> NDArray[np.float64]:
 
 
 def _cis_minus_pi_half(r: NDArray[np.float64]) -> NDArray[np.complex128]:
-    """exp(-i pi r / 2) for reduced r in [-2, 2]."""
+    """exp(-i pi r / 2) for reduced r in [-2.125, 2.125]."""
     th = r * (0.5 * np.pi)
     out = np.empty(r.shape, dtype=np.complex128)
     out.real = np.cos(th)
@@ -172,23 +204,16 @@ def _aux_asym(ax: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
 
 
 def _aux_asym_raw(ax: NDArray[np.float64]) -> tuple[NDArray, NDArray]:
-    """Auxiliary functions f(x), g(x) for x > _X_ASYM (DLMF 7.12.2-3, asymptotic)."""
+    """Auxiliary functions f(x), g(x) for x > _X_ASYM (DLMF 7.12.2-3, asymptotic).
+
+    One truncation for the whole array, the one its smallest |x| needs
+    (splitting by bins costs more in index arrays than the saved terms).
+    """
     if ax.size == 0:
         return ax.copy(), ax.copy()
-    b = np.searchsorted(_BIN_EDGES, ax, side="right") - 1  # NaN sorts last
-    np.clip(b, 0, len(_BIN_TERMS) - 1, out=b)
-    b0, b1 = b.min(), b.max()
-    if b0 == b1:
-        return _aux_asym_terms(ax, _BIN_TERMS[b0])  # one bin: no index arrays
-    f = np.empty_like(ax)
-    g = np.empty_like(ax)
-    for k in range(b0, b1 + 1):
-        idx = np.flatnonzero(b == k)  # index arrays: much faster than boolean masks
-        if idx.size:
-            fk, gk = _aux_asym_terms(ax.take(idx), _BIN_TERMS[k])
-            f.put(idx, fk)
-            g.put(idx, gk)
-    return f, g
+    amin = np.fmin.reduce(ax, axis=None)  # ignores NaN
+    b = int(np.searchsorted(_BIN_EDGES, amin, side="right")) - 1 if amin == amin else 0
+    return _aux_asym_terms(ax, _BIN_TERMS[min(max(b, 0), len(_BIN_TERMS) - 1)])
 
 
 def _aux_asym_terms(a: NDArray[np.float64], K: int) -> tuple[NDArray, NDArray]:
@@ -315,9 +340,10 @@ def exp_i_pi_half_sq(x: ArrayLike) -> NDArray[np.complex128] | complex:
     Returns
     -------
     ndarray of complex128 (or complex for scalar input)
-        exp(-i pi x^2 / 2), error <= 4e-16 absolute for every finite x (x^2 is
-        split exactly into two doubles and reduced modulo 4 before the cosine
-        and sine). NaN for NaN or infinite x (no limit).
+        exp(-i pi x^2 / 2), absolute error <= 8e-16 for every finite x
+        (measured max 6.5e-16, median 6e-17, on 20000 points up to 1e15):
+        x^2 is split exactly into two doubles and reduced modulo 4 before
+        the cosine and sine. NaN for NaN or infinite x (no limit).
 
     Notes
     -----
@@ -628,8 +654,15 @@ def fresnel_e2_boersma(y: ArrayLike) -> NDArray[np.complex128] | complex:
     Notes
     -----
     Boersma's published maximum errors are 1.6e-9 (Eq. 60) and 0.5e-9
-    (Eq. 61), on C and S. Measured here against the exact E_2 (absolute
-    error of the complex value): FILLED IN BELOW.
+    (Eq. 61). Measured here against the exact E_2, absolute error of the
+    complex value, with Table 1 exactly as printed: <= 1.6e-9 for y <= 2.5,
+    rising to 2.8e-9 just below y = 4 (C: 1.9e-9, S: 2.6e-9); 1.5e-9 just
+    above y = 4, <= 0.6e-9 for y > 5, ~1e-10 beyond y = 20. The excess
+    over the published bounds sits at y ~ 4, where every power
+    (y/4)^(n+1/2) is ~1 and the rounding of the 12 printed coefficients
+    to 9 decimals (up to 12 * 5e-10 in the sum) shows; it is not a single
+    mistyped coefficient (that would give errors of 1e-7 or more).
+    ``tests/special/test_fresnel.py::test_boersma_error_bound`` pins these.
     """
     ya = _as_float_array(y)
     if np.any(ya < 0):
