@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import rigidspin
+import rigidspin.rotations
 from rigidspin.solve import numerical_reference
 
 ROMANO = {
@@ -29,3 +30,44 @@ def test_romano_examples_exact(name):
     assert d["attitude"] < 1e-9  # rad, over up to ~100 revolutions
     # auto picks the same exact solution
     assert rigidspin.solve(case, "auto").solution == ROMANO[name]
+
+
+def test_galileo_zero_order_against_full_equations():
+    # Beck & Longuski on their Galileo case (Eqs. 86-89): the small-angle solution
+    # agrees with the full equations to the level their Figs. 3, 5, 7 show as small.
+    case = rigidspin.example("galileo-spinup")
+    tr = rigidspin.solve(case, "zero-order")
+    assert tr.solution == "tsiotras1996.zero_order+beck1994" and not tr.exact
+    assert tr.velocity is not None and tr.euler312 is not None
+    ref = numerical_reference(case, rtol=1e-13)
+    d = tr.difference(ref).max()
+    assert d["omega"] < 1e-4  # rad/s (zero-order omega, I1 != I2)
+    assert d["attitude"] < 5e-3  # rad (small-angle kinematics)
+    assert d["velocity"] < 1e-4  # m/s, against |v| ~ 1.1 m/s at 222 s
+    assert tr.extra["error_bound_kind"]["omega"].startswith("bound")
+
+
+def test_axisymmetric_zero_order_omega_is_exact_and_said_so():
+    # Tsiotras & Longuski Eq. 6 is exact for I1 = I2 (general body-fixed torque, r0 != 0,
+    # which no Romano theorem covers).
+    case = rigidspin.Case(inertia=[100.0, 100.0, 150.0], omega0=[0.01, -0.02, 0.5], t=np.linspace(0, 100, 201),
+                          torque_body=[0.05, -0.03, 1.0])
+    tr = rigidspin.solve(case, "zero-order")
+    assert tr.exact_parts == ("omega",) and not tr.exact
+    ref = numerical_reference(case, rtol=1e-13)
+    assert tr.difference(ref).max()["omega"] < 1e-11  # rad/s
+    assert np.all(tr.error_bound["omega"] == 0)
+    with pytest.raises(rigidspin.MethodError, match="methods that apply: auto, zero-order"):
+        rigidspin.solve(case, "exact")
+
+
+def test_spinup_initial_attitude_frames():
+    # Without initial.euler312 the small-angle solution is written from the frame B(0):
+    # a rotated initial attitude gives the same motion, rotated (R_NB = R0 R_N'B).
+    case = rigidspin.example("galileo-spinup")
+    a = rigidspin.solve(case, "zero-order")
+    R0 = rigidspin.rotations.axis_angle_dcm([0.6, 0.0, 0.8], 1.0)
+    b = rigidspin.solve(case.replace(R0=R0), "zero-order")
+    assert np.max(rigidspin.rotations.rotation_angle_between(R0 @ a.R_NB, b.R_NB)) < 1e-14
+    assert np.max(np.abs(b.velocity - a.velocity @ R0.T)) < 1e-14
+    assert b.euler312 is None  # the angles are not from N then

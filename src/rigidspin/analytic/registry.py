@@ -8,10 +8,13 @@ onto their arguments, says when each applies, and packs a
 
 from __future__ import annotations
 
+import numpy as np
+
 from ..case import Case
+from ..rotations import dcm_from_euler312
 from ..solve import Solver
 from ..trajectory import Trajectory
-from . import axisymmetric, spherical
+from . import axisymmetric, spherical, spinup, thrusting
 
 __all__ = ["SOLVERS"]
 
@@ -97,4 +100,143 @@ SOLVERS: list[Solver] = [
     Solver("exact", "romano2008.theorem3", _romano_applies("theorem3"), _run_theorem3),
     Solver("exact", "romano2008.theorem4", _romano_applies("theorem4"), _run_theorem4),
     Solver("exact", "romano2008.theorem5", _romano_applies("theorem5"), _run_theorem5),
+]
+
+
+# --------------------------------------------------------------------------
+# Spin-up: Tsiotras & Longuski (1996) omega, Beck & Longuski (1994) attitude
+# and velocity.
+#
+# Beck & Longuski's Euler angles are small-angle 3-1-2 angles from an inertial
+# frame. When the case gives `initial.euler312`, that frame is N itself and the
+# paper's initial angles are used as given. Otherwise the solution is written
+# in the inertial frame N' = B(0) (so phi(0) = 0, the best frame for the
+# small-angle assumption), and R_NB = R0 R_N'B, v_N = R0 v_N'.
+# --------------------------------------------------------------------------
+
+def _spinup_applies(case: Case) -> str | None:
+    if case.torque_rotating is not None:
+        return "the spin-up solutions need a constant body-fixed torque, not a rotating one"
+    try:
+        spinup.spinup_parameters(case.inertia, case.torque_at_zero, case.omega0)
+    except ValueError as exc:
+        return f"Tsiotras & Longuski's formulas are undefined here ({exc})"
+    return None
+
+
+def _is_axisymmetric(case: Case) -> bool:
+    I1, I2 = case.inertia[:2]
+    return abs(I1 - I2) <= MATCH_RTOL * max(I1, I2)
+
+
+def _beck_attitude_velocity(case: Case):
+    """R_NB (N,3,3), velocity (N,3) or None, angles, warnings from Beck & Longuski."""
+    M = case.torque_at_zero
+    if case.euler312_0 is not None:
+        e0, R_frame = case.euler312_0, np.eye(3)
+    else:
+        e0, R_frame = np.zeros(3), np.asarray(case.R0)
+    angles = thrusting.euler_angles(case.t, case.inertia, M, case.omega0, e0)  # Beck & Longuski Eqs. 23-45
+    R_NB = R_frame @ dcm_from_euler312(angles)  # Beck & Longuski Eq. 47
+    vel = None
+    if case.force_body is not None:
+        v0 = R_frame.T @ case.v0
+        vp = thrusting.velocity(case.t, case.inertia, M, case.force_body, case.mass, case.omega0, e0, v0,
+                                fresnel=case.fresnel, vz=case.axial_velocity)  # Eqs. 50-85
+        vel = vp @ R_frame.T
+    warns = list(thrusting.small_angle_warnings(angles))
+    in_N = case.euler312_0 is not None or np.array_equal(case.R0, np.eye(3))
+    return R_NB, vel, angles, in_N, warns
+
+
+def _spinup_trajectory(case: Case, method: str, solution: str, omega, bound, bound_kind: str) -> Trajectory:
+    R_NB, vel, angles, in_N, warns = _beck_attitude_velocity(case)
+    warns = list(spinup.validity_warnings(case.t, case.inertia, case.torque_at_zero, case.omega0)) + warns
+    exact_parts: tuple[str, ...] = ()
+    if method == "zero-order" and _is_axisymmetric(case):
+        exact_parts = ("omega",)  # T&L Eq. 6 is exact for I1 = I2
+        bound = np.zeros_like(case.t)
+        bound_kind = "exact (I1 = I2)"
+    if method != "zero-order":
+        warns.append(
+            "attitude and velocity are Beck & Longuski's small-angle solution driven by the zero-order omega; "
+            "the first-order correction applies to omega only"
+        )
+    warns.append("attitude: small-angle approximation (Beck & Longuski Eq. 22); error_bound.attitude is an "
+                 "estimate, not a proven bound")
+    if vel is not None:
+        part = "Eq. 84 (full small-angle)" if case.axial_velocity == "full" else "Eq. 85 (approximation)"
+        warns.append(f"velocity: Beck & Longuski small-angle solution, axial part by {part}, "
+                     f"{'exact' if case.fresnel == 'exact' else 'Boersma'} Fresnel integrals")
+    return Trajectory(
+        t=case.t,
+        omega=omega,
+        R_NB=R_NB,
+        velocity=vel,
+        euler312=angles if in_N else None,
+        method=method,
+        solution=solution,
+        exact_parts=exact_parts,
+        error_bound={"omega": bound, "attitude": thrusting.attitude_error_estimate(angles)},
+        warnings=tuple(warns),
+        case_name=case.name,
+        extra={"error_bound_kind": {"omega": bound_kind, "attitude": "estimate, not a proven bound"}},
+    )
+
+
+def _args(case: Case):
+    return case.t, case.inertia, case.torque_at_zero, case.omega0
+
+
+def _run_zero_order(case: Case) -> Trajectory:
+    omega = spinup.zero_order(*_args(case))  # T&L Eq. 6 (= Beck & Longuski Eq. 9)
+    bound = spinup.zero_order_error_bound(*_args(case))  # T&L Cor. 4.1
+    return _spinup_trajectory(case, "zero-order", "tsiotras1996.zero_order+beck1994", omega, bound,
+                              "bound (Tsiotras & Longuski Cor. 4.1)")
+
+
+def _run_first_order(case: Case) -> Trajectory:
+    omega = spinup.first_order(*_args(case))  # T&L Sec. 3.3, Eqs. 10-23
+    est = spinup.first_order_error_estimate(*_args(case))
+    return _spinup_trajectory(case, "first-order", "tsiotras1996.first_order+beck1994", omega, est,
+                              "estimate, not a proven bound")
+
+
+def _run_first_order_simplified(case: Case) -> Trajectory:
+    omega = spinup.first_order_simplified(*_args(case))  # T&L Sec. 3.4, Eq. 25
+    return _spinup_trajectory(case, "first-order-simplified", "tsiotras1996.first_order_simplified+beck1994",
+                              omega, np.full_like(case.t, np.nan), "none")
+
+
+def _omega_scale(case: Case) -> float:
+    w3_end = case.omega0[2] + case.torque_at_zero[2] * case.t[-1] / case.inertia[2]
+    return float(max(np.linalg.norm(case.omega0), abs(w3_end)))
+
+
+def _estimate_from(kind: str):
+    """Cheap a-priori relative error of a spin-up result, for auto: omega bound or estimate at the final time,
+    relative to |omega|, and the small-angle attitude error estimate in rad."""
+
+    def estimate(case: Case) -> float:
+        tf = case.t[-1:]
+        args = (tf, case.inertia, case.torque_at_zero, case.omega0)
+        if kind == "zero-order":
+            w_err = 0.0 if _is_axisymmetric(case) else float(spinup.zero_order_error_bound(*args)[-1])
+        else:
+            w_err = float(spinup.first_order_error_estimate(*args)[-1])
+        e0 = np.zeros(3) if case.euler312_0 is None else case.euler312_0
+        angles = thrusting.euler_angles(case.t, case.inertia, case.torque_at_zero, case.omega0, e0)
+        att = float(thrusting.attitude_error_estimate(angles)[-1])
+        return max(w_err / _omega_scale(case), att)
+
+    return estimate
+
+
+SOLVERS += [
+    Solver("zero-order", "tsiotras1996.zero_order+beck1994", _spinup_applies, _run_zero_order,
+           estimate=_estimate_from("zero-order")),
+    Solver("first-order-simplified", "tsiotras1996.first_order_simplified+beck1994", _spinup_applies,
+           _run_first_order_simplified),
+    Solver("first-order", "tsiotras1996.first_order+beck1994", _spinup_applies, _run_first_order,
+           estimate=_estimate_from("first-order")),
 ]
