@@ -123,13 +123,12 @@ def _cmd_demo(a: argparse.Namespace) -> int:
     print(traj.to_table(rows=10))
     try:
         from .plots import plot_trajectory
-    except ImportError:  # pragma: no cover
-        return 0
-    out = Path(a.output).resolve()
-    try:
-        plot_trajectory(traj, out)
-    except RuntimeError as exc:
-        print(f"(no figure: {exc})")
+
+        ref = solve(case, "numerical")
+        out = plot_trajectory([traj, ref], Path(a.output).resolve(),
+                              title=f"{case.name}: {traj.solution} (solid) vs numerical (dashed)")
+    except RuntimeError as exc:  # matplotlib missing
+        print(f"\n(no figure: {exc})")
         return 0
     print(f"\nfigure written to {out}")
     return 0

@@ -183,9 +183,12 @@ class Trajectory:
         s = [f"case {self.case_name}: method {self.method}, solution {self.solution}, exact parts: {parts}"]
         if self.reason:
             s.append(f"reason: {self.reason}")
+        kinds = self.extra.get("error_bound_kind", {})
+        units = {"omega": "rad/s", "attitude": "rad", "velocity": "m/s"}
         for k, v in self.error_bound.items():
             if v.size:
-                s.append(f"error bound on {k}: max {np.max(v):.3g}")
+                kind = f" ({kinds[k]})" if k in kinds else ""
+                s.append(f"error bound on {k}: max {np.max(v):.3g} {units.get(k, '')}{kind}")
         s += [f"warning: {w}" for w in self.warnings]
         return "\n".join(s)
 
