@@ -53,13 +53,17 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from scipy.integrate import cumulative_trapezoid
+
 from ..special.chirp import chirp_int_j0, i_0, i_n, int_j0, j_0
+from .spinup import zero_order
 
 __all__ = [
     "euler_angles",
     "velocity",
     "small_angle_warnings",
     "attitude_error_estimate",
+    "angular_velocity",
     "SMALL_ANGLE_THRESHOLD",
 ]
 
@@ -371,27 +375,75 @@ def small_angle_warnings(
     return out
 
 
-def attitude_error_estimate(angles: ArrayLike) -> NDArray[np.float64]:
-    """Rough a-posteriori size of the small-angle truncation, rad (not a bound).
+def angular_velocity(
+    t: ArrayLike, inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike
+) -> NDArray[np.float64]:
+    """Body rates of the model, Beck & Longuski Eq. 9 (= Tsiotras & Longuski Eq. 6), rad/s.
 
-    The kinematics of Eq. 21 differ from Eq. 22 by terms of relative size
-    ``phi^2/2`` in the rates; integrated, this suggests an attitude error of
-    order ``max(|phi_x|, |phi_y|)^3 / 2`` plus the running maximum of
-    ``|phi|^2 / 2`` (the ``sec phi_x`` term of the ``phi_z`` rate). This is an
-    order-of-magnitude indicator only: on the Galileo case it is compared in
-    the tests with the measured error against the full equations. No rigorous
-    bound is derived here.
+    Delegates to :func:`rigidspin.analytic.spinup.zero_order`; shape (N, 3).
+    """
+    return zero_order(t, inertia, torque, omega0)
+
+
+def attitude_error_estimate(
+    t: ArrayLike,
+    inertia: ArrayLike,
+    torque: ArrayLike,
+    omega0: ArrayLike,
+    euler0: ArrayLike = (0.0, 0.0, 0.0),
+    *,
+    n_grid: int | None = None,
+) -> NDArray[np.float64]:
+    """First-order estimate of the attitude error of the small-angle solution, rad.
+
+    Not a bound: a perturbation estimate of the dominant, secular error, the
+    drift of ``phi_z``. Relative to the full equations the model drops
+
+    * in the ``phi_z`` rate of Eq. 21,
+      ``(omega_z cos phi_y - omega_x sin phi_y) sec phi_x - omega_z
+      ~ omega_z (phi_x^2 - phi_y^2)/2 - omega_x phi_y``;
+    * in Eq. 1c, ``d omega_z/dt`` gains ``(I_x - I_y) omega_x omega_y / I_z``
+      (dropped in Eq. 3c), which integrates twice into ``phi_z``.
+
+    Both are evaluated along the analytic solution and integrated
+    (trapezoid on an internal grid fine enough for the nutation):
+    ``delta phi_z(t) = int [omega_z (phi_x^2 - phi_y^2)/2 - omega_x phi_y] dt
+    + int int (I_x - I_y) omega_x omega_y / I_z dt dt``.
+    The errors in ``phi_x, phi_y`` are of third order and not included.
+    On the Galileo case and on random cases with ``|phi| <= 0.07`` rad it
+    matches the measured error against tight integration of the full
+    equations to within a few per cent (tests).
 
     Parameters
     ----------
-    angles : array_like, shape (N, 3)
-        Euler angles from :func:`euler_angles`, rad.
+    t : array_like, shape (N,)
+        Times, s.
+    inertia, torque, omega0, euler0 :
+        As in :func:`euler_angles`.
+    n_grid : int, optional
+        Points of the internal grid (default: 6 per radian of nutation phase,
+        at least 1001).
 
     Returns
     -------
     ndarray, shape (N,)
-        Indicator, rad.
+        ``|delta phi_z(t)|``, rad.
     """
-    a = np.atleast_2d(np.asarray(angles, dtype=float))
-    r2 = a[:, 0] ** 2 + a[:, 1] ** 2
-    return np.maximum.accumulate(0.5 * r2 + 0.5 * r2 ** 1.5)
+    tt, scalar = _times(t)
+    if np.any(tt < 0):
+        raise ValueError("attitude_error_estimate needs times t >= 0")
+    p = _params(inertia, torque, omega0)
+    Ix, Iy, Iz = (float(v) for v in np.asarray(inertia, dtype=float).reshape(3))
+    hi = float(tt.max()) if tt.size else 0.0
+    tau_hi = p.tau0 + hi / p.lam
+    # nutation phase ~ mu tau^2/2 (Eq. 34 kernel); 6 points per radian (trapezoid, ~1e-2 relative)
+    phase = abs(p.mu) * max(abs(p.tau0), abs(tau_hi)) * abs(tau_hi - p.tau0)
+    n = n_grid or int(max(1001, 6 * np.ceil(phase)))
+    g = np.linspace(0.0, hi, n)
+    ang = euler_angles(g, inertia, torque, omega0, euler0)
+    w = zero_order(g, inertia, torque, omega0)
+    rate = w[:, 2] * (ang[:, 0] ** 2 - ang[:, 1] ** 2) / 2 - w[:, 0] * ang[:, 1]
+    dwz = cumulative_trapezoid((Ix - Iy) * w[:, 0] * w[:, 1] / Iz, g, initial=0.0)
+    drift = cumulative_trapezoid(rate + dwz, g, initial=0.0)
+    est = np.abs(np.interp(tt, g, drift))
+    return est[0] if scalar else est
