@@ -138,6 +138,7 @@ class _Core(NamedTuple):
     Cphi: complex
     phiz: NDArray
     phi: NDArray
+    J: dict  # J_0(tau; a, b) and J_0(tau0; a, b) for (a, b) = (mu, rho), (kappa, -rho)
 
 
 def _core(t, inertia, torque, omega0, euler0, fresnel) -> _Core:
@@ -160,18 +161,21 @@ def _core(t, inertia, torque, omega0, euler0, fresnel) -> _Core:
     def diff(fun, *args):
         return fun(tau, *args) - fun(t0a, *args)[0]
 
+    J = {}
+    for ab in ((mu, rho), (kappa, -rho)):
+        J[ab] = (j_0(tau, *ab), complex(j_0(t0a, *ab)[0]))
     # Eq. 34: I_phi1 = A1 I0*(tau0, tau; mu) + F J0(tau0, tau; mu, rho)
-    Iphi1 = A1 * diff(I0, -mu) + p.F * diff(j_0, mu, rho)
+    Iphi1 = A1 * diff(I0, -mu) + p.F * (J[mu, rho][0] - J[mu, rho][1])
     # Eq. 35: I_phi2 = A1* I0*(tau0, tau; kappa) + F* J0*(tau0, tau; -kappa, rho)
     #   with J0*(tau0, tau; -kappa, rho) = int e^{i kappa u^2/2} I0(u; -rho) du = j_0(., kappa, -rho)
-    Iphi2 = np.conj(A1) * diff(I0, -kappa) + np.conj(p.F) * diff(j_0, kappa, -rho)
+    Iphi2 = np.conj(A1) * diff(I0, -kappa) + np.conj(p.F) * (J[kappa, -rho][0] - J[kappa, -rho][1])
     # Eq. 30
     Iphi = p.k1 * Iphi1 + p.k2 * Iphi2
     # Eq. 27
     phi = np.exp(-0.5j * lam * tau * tau) * (Cphi + lam * Iphi)
     # Eq. 23: phi_z = lam (tau^2 - tau0^2)/2 + phi_z0 = phi_z0 + t (tau + tau0)/2
     phiz = e0[2] + 0.5 * t * (tau + tau0)
-    return _Core(p, tau, t, A1, Cphi, phiz, phi)
+    return _Core(p, tau, t, A1, Cphi, phiz, phi, J)
 
 
 def euler_angles(
@@ -303,7 +307,9 @@ def velocity(
 
     def int_J0_two_point(a, b):
         # int_{tau0}^{tau} [J0(u;a,b) - J0(tau0;a,b)] du  (integral of J0, Eqs. 78-82)
-        return diff(int_j0, a, b) - dtau * j_0(t0a, a, b)[0]
+        Jt, Jt0 = c.J[a, b]
+        L = int_j0(tau, a, b, j0=Jt) - int_j0(t0a, a, b, j0=np.array([Jt0]))[0]
+        return L - dtau * Jt0
 
     A1, F = c.A1, p.F
     int_Iphi = p.k1 * (A1 * int_I0_two_point(-mu) + F * int_J0_two_point(mu, rho)) + p.k2 * (
@@ -327,7 +333,7 @@ def velocity(
 
         def T(a, b):
             # int e^{-i lam u^2/2} [J0(u;a,b) - J0(tau0;a,b)] du
-            return diff(chirp_int_j0, lam, a, b) - j_0(t0a, a, b)[0] * E_lam
+            return diff(chirp_int_j0, lam, a, b) - c.J[a, b][1] * E_lam
 
         int_e_Iphi = p.k1 * (A1 * S(-mu) + F * T(mu, rho)) + p.k2 * (
             np.conj(A1) * S(-kappa) + np.conj(F) * T(kappa, -rho)

@@ -369,23 +369,30 @@ def _n_integral(x: NDArray, mu: float, rho: float) -> NDArray[np.complex128]:
     return _s_quadrature(x, rho, f)
 
 
-def int_j0(x: ArrayLike, mu: float, rho: float) -> NDArray[np.complex128]:
+def int_j0(
+    x: ArrayLike, mu: float, rho: float, *, j0: ArrayLike | None = None
+) -> NDArray[np.complex128]:
     """``int_0^x J_0(u; mu, rho) du = x J_0(x) - int_0^x u e^{i mu u^2/2} I_0(u; rho) du`` (by parts).
 
     The integral of ``J_0`` needed by the transverse velocity under axial force
     (Beck & Longuski Eqs. 53-54, 78-82, evaluated without their series split).
+    ``j0``: ``J_0(x; mu, rho)`` if already computed.
     """
     x = _as_float(x)
-    return x * j_0(x, mu, rho) - _n_integral(x, float(mu), float(rho))
+    J = j_0(x, mu, rho) if j0 is None else np.asarray(j0, dtype=complex)
+    return x * J - _n_integral(x, float(mu), float(rho))
 
 
-def _dquot(x: NDArray, lam: float, c: NDArray) -> NDArray[np.complex128]:
+def _dquot(x: NDArray, lam: float, c: NDArray, i0l: NDArray | None = None) -> NDArray[np.complex128]:
     """``D = [I_0(x; lam - c) - I_0(x; lam)] / (i c) = int_0^x e^{-i lam w^2/2} (e^{i c w^2/2} - 1)/(i c) dw``.
 
     Direct difference for ``|c| x^2 > 1``, else the series
-    ``sum_k (i c/2)^k / (2 (k+1)!) I_{2k+2}(x; lam)``.
+    ``sum_k (i c/2)^k / (2 (k+1)!) I_{2k+2}(x; lam)``. ``i0l`` is
+    ``I_0(x; lam)`` if already known (broadcastable to ``x``).
     """
-    x, c = np.broadcast_arrays(x, c)
+    if i0l is None:
+        i0l = x * _Fn(0.5 * lam * x * x, 0)
+    x, c, i0l = np.broadcast_arrays(x, c, i0l)
     out = np.empty(x.shape, dtype=complex)
     small = np.abs(c) * x * x <= 1.0
     big = ~small
@@ -394,8 +401,7 @@ def _dquot(x: NDArray, lam: float, c: NDArray) -> NDArray[np.complex128]:
         d = lam - cb
         # I_0(x; d) with array d: x F_0(d x^2/2)
         i0d = xb * _Fn(0.5 * d * xb * xb, 0)
-        i0l = xb * _Fn(0.5 * lam * xb * xb, 0)
-        out[big] = (i0d - i0l) / (1j * cb)
+        out[big] = (i0d - i0l[big]) / (1j * cb)
     if np.any(small):
         xs, cs = x[small], c[small]
         acc = np.zeros(xs.shape, dtype=complex)
@@ -421,7 +427,8 @@ def chirp_int_j0(x: ArrayLike, lam: float, mu: float, rho: float) -> NDArray[np.
 
     def f(s, xc):
         c = mu - rho * s * s
-        return _dquot(xc, lam, c + 0.0 * xc)
+        i0l = xc * _Fn(0.5 * lam * xc * xc, 0)  # I_0(x; lam), once per x
+        return _dquot(xc, lam, c, i0l)
 
     # phase in s: (rho s^2) x^2 / 2 plus the lam - c shift; rate |rho| covers it
     return _s_quadrature(x, max(abs(rho), 1e-300), f)
