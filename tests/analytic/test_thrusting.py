@@ -222,3 +222,23 @@ def test_velocity_refusals():
         velocity([1.0], GALILEO_I, GALILEO_M, GALILEO_F, 0.0, GALILEO_W0)
     with pytest.raises(ValueError, match="vz"):
         velocity([1.0], GALILEO_I, GALILEO_M, GALILEO_F, MASS, GALILEO_W0, vz="eq86")
+
+
+@pytest.mark.parametrize(
+    "inertia",
+    [
+        (2000.0, 1000.0, 2999.9),  # flat plate: k -> 1, kappa = lam (1 - k) -> 0
+        (2000.0, 2000.0, 3999.99),  # symmetric flat
+        (2000.0, 1000.0, 2000.5),  # I_z barely above I_x: k_y -> 0, large k_2
+        (3000.0, 2990.0, 100.0),  # slender body spinning about its minor axis
+    ],
+)
+def test_edge_inertias_against_small_angle_integration(inertia):
+    M, w0, e0, f = (0.5, -0.8, 10.0), (0.01, -0.02, 0.5), (0.01, 0.02, 0.3), (3.0, -2.0, 5.0)
+    t = np.linspace(0.0, 60.0, 31)
+    ang = euler_angles(t, inertia, M, w0, e0)
+    v = velocity(t, inertia, M, f, 1000.0, w0, e0)
+    P = propagate(t, inertia, w0, torque=M, force=f, mass=1000.0, euler0=e0,
+                  model="small-angle", rtol=1e-13)
+    assert np.abs(ang - P.euler312).max() <= 1e-11 * RAD
+    assert np.abs(v - P.velocity).max() <= 1e-10 * np.abs(P.velocity).max()
