@@ -242,3 +242,20 @@ def test_edge_inertias_against_small_angle_integration(inertia):
                   model="small-angle", rtol=1e-13)
     assert np.abs(ang - P.euler312).max() <= 1e-11 * RAD
     assert np.abs(v - P.velocity).max() <= 1e-10 * np.abs(P.velocity).max()
+
+
+def test_eq27_reading_for_nonzero_tau0():
+    """Eq. 27 as printed, phi = phi_0 exp(-i lam tau^2/2) + ..., misses phi(tau0)
+    unless lam tau0^2/2 = 0 mod 2 pi; with phi_0 read as phi(tau0) e^{i lam tau0^2/2}
+    (implemented) the torque-free-transverse case is phi(tau0) e^{-i lam (tau^2 - tau0^2)/2}."""
+    I, M, w0, e0 = GALILEO_I, (0.0, 0.0, 13.5), (0.0, 0.0, 0.5), (0.01, -0.02, 0.0)
+    lam = I[2] / M[2]
+    t = np.array([0.0, 30.0, 90.0])
+    tau = w0[2] + t / lam
+    phi = euler_angles(t, I, M, w0, e0)
+    phi = phi[:, 0] + 1j * phi[:, 1]
+    phi0 = e0[0] + 1j * e0[1]
+    expected = phi0 * np.exp(-0.5j * lam * (tau**2 - w0[2] ** 2))
+    assert np.abs(phi - expected).max() <= 1e-15 * RAD
+    printed = phi0 * np.exp(-0.5j * lam * tau**2)
+    assert abs(printed[0] - phi0) > 1e-3 * RAD
