@@ -176,7 +176,8 @@ def i_0(x: ArrayLike, rho: float, *, fresnel: str = "exact") -> NDArray[np.compl
 def i_n(x: ArrayLike, rho: float, n: int) -> NDArray[np.complex128]:
     """``I_n(x; rho) = int_0^x exp(-i rho u^2/2) u^n du`` (Beck & Longuski Eq. 12).
 
-    Accurate to a few ulps for all real ``x``, signed ``rho`` and ``n >= 0``
+    Relative error <= ~4e-16 (1 + |rho| x^2/2) (measured against mpmath) for all
+    real ``x``, signed ``rho`` and ``n >= 0``
     (stable direction of the Eq. 13 recurrence chosen per point).
 
     Parameters
