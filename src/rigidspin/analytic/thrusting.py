@@ -53,13 +53,17 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from scipy.integrate import cumulative_trapezoid
+
 from ..special.chirp import chirp_int_j0, i_0, i_n, int_j0, j_0
+from .spinup import zero_order
 
 __all__ = [
     "euler_angles",
     "velocity",
     "small_angle_warnings",
     "attitude_error_estimate",
+    "angular_velocity",
     "SMALL_ANGLE_THRESHOLD",
 ]
 
@@ -134,6 +138,7 @@ class _Core(NamedTuple):
     Cphi: complex
     phiz: NDArray
     phi: NDArray
+    J: dict  # J_0(tau; a, b) and J_0(tau0; a, b) for (a, b) = (mu, rho), (kappa, -rho)
 
 
 def _core(t, inertia, torque, omega0, euler0, fresnel) -> _Core:
@@ -156,18 +161,21 @@ def _core(t, inertia, torque, omega0, euler0, fresnel) -> _Core:
     def diff(fun, *args):
         return fun(tau, *args) - fun(t0a, *args)[0]
 
+    J = {}
+    for ab in ((mu, rho), (kappa, -rho)):
+        J[ab] = (j_0(tau, *ab), complex(j_0(t0a, *ab)[0]))
     # Eq. 34: I_phi1 = A1 I0*(tau0, tau; mu) + F J0(tau0, tau; mu, rho)
-    Iphi1 = A1 * diff(I0, -mu) + p.F * diff(j_0, mu, rho)
+    Iphi1 = A1 * diff(I0, -mu) + p.F * (J[mu, rho][0] - J[mu, rho][1])
     # Eq. 35: I_phi2 = A1* I0*(tau0, tau; kappa) + F* J0*(tau0, tau; -kappa, rho)
     #   with J0*(tau0, tau; -kappa, rho) = int e^{i kappa u^2/2} I0(u; -rho) du = j_0(., kappa, -rho)
-    Iphi2 = np.conj(A1) * diff(I0, -kappa) + np.conj(p.F) * diff(j_0, kappa, -rho)
+    Iphi2 = np.conj(A1) * diff(I0, -kappa) + np.conj(p.F) * (J[kappa, -rho][0] - J[kappa, -rho][1])
     # Eq. 30
     Iphi = p.k1 * Iphi1 + p.k2 * Iphi2
     # Eq. 27
     phi = np.exp(-0.5j * lam * tau * tau) * (Cphi + lam * Iphi)
     # Eq. 23: phi_z = lam (tau^2 - tau0^2)/2 + phi_z0 = phi_z0 + t (tau + tau0)/2
     phiz = e0[2] + 0.5 * t * (tau + tau0)
-    return _Core(p, tau, t, A1, Cphi, phiz, phi)
+    return _Core(p, tau, t, A1, Cphi, phiz, phi, J)
 
 
 def euler_angles(
@@ -299,7 +307,9 @@ def velocity(
 
     def int_J0_two_point(a, b):
         # int_{tau0}^{tau} [J0(u;a,b) - J0(tau0;a,b)] du  (integral of J0, Eqs. 78-82)
-        return diff(int_j0, a, b) - dtau * j_0(t0a, a, b)[0]
+        Jt, Jt0 = c.J[a, b]
+        L = int_j0(tau, a, b, j0=Jt) - int_j0(t0a, a, b, j0=np.array([Jt0]))[0]
+        return L - dtau * Jt0
 
     A1, F = c.A1, p.F
     int_Iphi = p.k1 * (A1 * int_I0_two_point(-mu) + F * int_J0_two_point(mu, rho)) + p.k2 * (
@@ -323,7 +333,7 @@ def velocity(
 
         def T(a, b):
             # int e^{-i lam u^2/2} [J0(u;a,b) - J0(tau0;a,b)] du
-            return diff(chirp_int_j0, lam, a, b) - j_0(t0a, a, b)[0] * E_lam
+            return diff(chirp_int_j0, lam, a, b) - c.J[a, b][1] * E_lam
 
         int_e_Iphi = p.k1 * (A1 * S(-mu) + F * T(mu, rho)) + p.k2 * (
             np.conj(A1) * S(-kappa) + np.conj(F) * T(kappa, -rho)
@@ -371,27 +381,75 @@ def small_angle_warnings(
     return out
 
 
-def attitude_error_estimate(angles: ArrayLike) -> NDArray[np.float64]:
-    """Rough a-posteriori size of the small-angle truncation, rad (not a bound).
+def angular_velocity(
+    t: ArrayLike, inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike
+) -> NDArray[np.float64]:
+    """Body rates of the model, Beck & Longuski Eq. 9 (= Tsiotras & Longuski Eq. 6), rad/s.
 
-    The kinematics of Eq. 21 differ from Eq. 22 by terms of relative size
-    ``phi^2/2`` in the rates; integrated, this suggests an attitude error of
-    order ``max(|phi_x|, |phi_y|)^3 / 2`` plus the running maximum of
-    ``|phi|^2 / 2`` (the ``sec phi_x`` term of the ``phi_z`` rate). This is an
-    order-of-magnitude indicator only: on the Galileo case it is compared in
-    the tests with the measured error against the full equations. No rigorous
-    bound is derived here.
+    Delegates to :func:`rigidspin.analytic.spinup.zero_order`; shape (N, 3).
+    """
+    return zero_order(t, inertia, torque, omega0)
+
+
+def attitude_error_estimate(
+    t: ArrayLike,
+    inertia: ArrayLike,
+    torque: ArrayLike,
+    omega0: ArrayLike,
+    euler0: ArrayLike = (0.0, 0.0, 0.0),
+    *,
+    n_grid: int | None = None,
+) -> NDArray[np.float64]:
+    """First-order estimate of the attitude error of the small-angle solution, rad.
+
+    Not a bound: a perturbation estimate of the dominant, secular error, the
+    drift of ``phi_z``. Relative to the full equations the model drops
+
+    * in the ``phi_z`` rate of Eq. 21,
+      ``(omega_z cos phi_y - omega_x sin phi_y) sec phi_x - omega_z
+      ~ omega_z (phi_x^2 - phi_y^2)/2 - omega_x phi_y``;
+    * in Eq. 1c, ``d omega_z/dt`` gains ``(I_x - I_y) omega_x omega_y / I_z``
+      (dropped in Eq. 3c), which integrates twice into ``phi_z``.
+
+    Both are evaluated along the analytic solution and integrated
+    (trapezoid on an internal grid fine enough for the nutation):
+    ``delta phi_z(t) = int [omega_z (phi_x^2 - phi_y^2)/2 - omega_x phi_y] dt
+    + int int (I_x - I_y) omega_x omega_y / I_z dt dt``.
+    The errors in ``phi_x, phi_y`` are of third order and not included.
+    On the Galileo case and on random cases with ``|phi| <= 0.07`` rad it
+    matches the measured error against tight integration of the full
+    equations to within a few per cent (tests).
 
     Parameters
     ----------
-    angles : array_like, shape (N, 3)
-        Euler angles from :func:`euler_angles`, rad.
+    t : array_like, shape (N,)
+        Times, s.
+    inertia, torque, omega0, euler0 :
+        As in :func:`euler_angles`.
+    n_grid : int, optional
+        Points of the internal grid (default: 6 per radian of nutation phase,
+        at least 1001).
 
     Returns
     -------
     ndarray, shape (N,)
-        Indicator, rad.
+        ``|delta phi_z(t)|``, rad.
     """
-    a = np.atleast_2d(np.asarray(angles, dtype=float))
-    r2 = a[:, 0] ** 2 + a[:, 1] ** 2
-    return np.maximum.accumulate(0.5 * r2 + 0.5 * r2 ** 1.5)
+    tt, scalar = _times(t)
+    if np.any(tt < 0):
+        raise ValueError("attitude_error_estimate needs times t >= 0")
+    p = _params(inertia, torque, omega0)
+    Ix, Iy, Iz = (float(v) for v in np.asarray(inertia, dtype=float).reshape(3))
+    hi = float(tt.max()) if tt.size else 0.0
+    tau_hi = p.tau0 + hi / p.lam
+    # nutation phase ~ mu tau^2/2 (Eq. 34 kernel); 6 points per radian (trapezoid, ~1e-2 relative)
+    phase = abs(p.mu) * max(abs(p.tau0), abs(tau_hi)) * abs(tau_hi - p.tau0)
+    n = n_grid or int(max(1001, 6 * np.ceil(phase)))
+    g = np.linspace(0.0, hi, n)
+    ang = euler_angles(g, inertia, torque, omega0, euler0)
+    w = zero_order(g, inertia, torque, omega0)
+    rate = w[:, 2] * (ang[:, 0] ** 2 - ang[:, 1] ** 2) / 2 - w[:, 0] * ang[:, 1]
+    dwz = cumulative_trapezoid((Ix - Iy) * w[:, 0] * w[:, 1] / Iz, g, initial=0.0)
+    drift = cumulative_trapezoid(rate + dwz, g, initial=0.0)
+    est = np.abs(np.interp(tt, g, drift))
+    return est[0] if scalar else est
