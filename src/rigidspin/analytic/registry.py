@@ -145,12 +145,13 @@ def _beck_attitude_velocity(case: Case):
                                 fresnel=case.fresnel, vz=case.axial_velocity)  # Eqs. 50-85
         vel = vp @ R_frame.T
     warns = list(thrusting.small_angle_warnings(angles))
+    att_est = thrusting.attitude_error_estimate(case.t, case.inertia, M, case.omega0, e0)
     in_N = case.euler312_0 is not None or np.array_equal(case.R0, np.eye(3))
-    return R_NB, vel, angles, in_N, warns
+    return R_NB, vel, angles, in_N, warns, att_est
 
 
 def _spinup_trajectory(case: Case, method: str, solution: str, omega, bound, bound_kind: str) -> Trajectory:
-    R_NB, vel, angles, in_N, warns = _beck_attitude_velocity(case)
+    R_NB, vel, angles, in_N, warns, att_est = _beck_attitude_velocity(case)
     warns = list(spinup.validity_warnings(case.t, case.inertia, case.torque_at_zero, case.omega0)) + warns
     exact_parts: tuple[str, ...] = ()
     if method == "zero-order" and _is_axisymmetric(case):
@@ -177,7 +178,7 @@ def _spinup_trajectory(case: Case, method: str, solution: str, omega, bound, bou
         method=method,
         solution=solution,
         exact_parts=exact_parts,
-        error_bound={"omega": bound, "attitude": thrusting.attitude_error_estimate(angles)},
+        error_bound={"omega": bound, "attitude": att_est},
         warnings=tuple(warns),
         case_name=case.name,
         extra={"error_bound_kind": {"omega": bound_kind, "attitude": "estimate, not a proven bound"}},
@@ -225,8 +226,8 @@ def _estimate_from(kind: str):
         else:
             w_err = float(spinup.first_order_error_estimate(*args)[-1])
         e0 = np.zeros(3) if case.euler312_0 is None else case.euler312_0
-        angles = thrusting.euler_angles(case.t, case.inertia, case.torque_at_zero, case.omega0, e0)
-        att = float(thrusting.attitude_error_estimate(angles)[-1])
+        att = float(np.max(thrusting.attitude_error_estimate(case.t, case.inertia, case.torque_at_zero,
+                                                             case.omega0, e0)))
         return max(w_err / _omega_scale(case), att)
 
     return estimate
