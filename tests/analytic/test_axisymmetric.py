@@ -28,8 +28,8 @@ ATT_TOL = 1e-10 * RAD  # attitude vs DOP853 rtol 1e-13 over >= 100 revolutions
 OMEGA_TOL = 1e-12  # relative to max |omega| over the run
 N_REV = 100
 
-T_BIG = 1.0e6  # s, horizon of the flow and residual checks (theorem 5; slow sweep)
-T_MID = 1.0e4  # s, the same for the slow spin-up cases outside the slow sweep
+T_BIG = 1.0e6  # s, horizon of the flow and residual checks (theorem 5, slow spin-ups)
+T_MID = 1.0e4  # s, the same for a second set of slow spin-ups
 T_LOWK = 1.0e4  # s, the same for the small-k cases (their rates grow as U t)
 
 
@@ -347,12 +347,12 @@ def _torque(name, t, I, I3, kw):
     return np.zeros(3)
 
 
-SLOW_CASES = [c for c in _theorem_cases(T_BIG) if "slow" in c[0]]
+SPINUP_T_BIG = [c for c in _theorem_cases(T_BIG) if "slow" in c[0]]
 
 
 @pytest.mark.parametrize(
     "case",
-    _theorem_cases() + [pytest.param(c, marks=pytest.mark.slow) for c in SLOW_CASES],
+    _theorem_cases() + SPINUP_T_BIG,
     ids=lambda c: c[0],
 )
 def test_flow_property(case):
@@ -374,7 +374,7 @@ def test_flow_property(case):
 
 @pytest.mark.parametrize(
     "case",
-    _theorem_cases() + [pytest.param(c, marks=pytest.mark.slow) for c in SLOW_CASES],
+    _theorem_cases() + SPINUP_T_BIG,
     ids=lambda c: c[0],
 )
 def test_ode_residual_at_large_t(case):

@@ -31,10 +31,8 @@ Angles that grow without bound (``f ~ (I - I3)/I r t``, the sphere's rotation
 angle ``|omega| t``) are formed in double-double arithmetic (error-free
 products) and reduced modulo ``2 pi`` with a two-part ``2 pi``, so this module's
 evaluation cost and the absolute phase error (about 1e-16 rad) do not grow
-with ``t``. (The cost of the sphere primitive for Theorems 2-4 is its own; at
-the time of writing it grows with the rotation angle when
-``k = |gamma|/sqrt(U)`` is large, i.e. for slow spin-ups.) Phases of
-``2**52`` rad or more are refused with ValueError.
+with ``t`` (the sphere primitive used by Theorems 2-4 has the same property).
+Phases of ``2**52`` rad or more are refused with ValueError.
 
 References
 ----------
