@@ -419,7 +419,7 @@ def theorem4(
     w0 = _omega0(omega0)
     if w0[2] != 0.0 and I != I3:
         raise ValueError(
-            f"Theorem 4 needs r0 = 0 exactly (got r0 = {w0[2]!r} rad/s); with r0 != 0 a "
+            f"Theorem 4 needs r0 = 0 exactly (got r0 = {float(w0[2])!r} rad/s); with r0 != 0 a "
             "body-fixed transverse torque on an axisymmetric body matches none of "
             "Romano's Theorems 2-5"
         )
