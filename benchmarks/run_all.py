@@ -73,8 +73,8 @@ def tune_dop853(case, target, ref):
         tr = numerical_reference(case, rtol=rtol)
         err = errors(tr, ref)
         if meets(err, target):
-            return rtol, err
-    return 1e-13, err
+            return rtol, err, True
+    return 1e-13, err, False
 
 
 def tune_basilisk(case, target, ref_at):
@@ -120,9 +120,10 @@ def matched(name: str, case, method: str, floor: dict[str, float]) -> None:
     t_an = best_time(lambda: rigidspin.solve(case, method))
     say(f"analytic `{method}` ({tr.solution}): {t_an * 1e3:.3f} ms for {len(case.t)} output times; "
         f"error vs full equations: {fmt_err(err)}")
-    rtol, e_d = tune_dop853(case, target, ref)
+    rtol, e_d, ok = tune_dop853(case, target, ref)
     t_d = best_time(lambda: numerical_reference(case, rtol=rtol), repeat=3)
-    say(f"scipy DOP853 at rtol {rtol:g} (loosest meeting that accuracy): {t_d * 1e3:.2f} ms; error {fmt_err(e_d)}")
+    how = "loosest meeting that accuracy" if ok else "tightest tried; does not quite meet it"
+    say(f"scipy DOP853 at rtol {rtol:g} ({how}): {t_d * 1e3:.2f} ms; error {fmt_err(e_d)}")
     rows = [("analytic", t_an, 1.0), ("DOP853", t_d, t_d / t_an)]
     if _basilisk.available():
         def ref_at(t):
