@@ -48,6 +48,9 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..rotations import axis_angle_dcm, orthonormality_error
+from ..special.eft import quick_two_sum as _quick_two_sum
+from ..special.eft import two_prod as _two_prod
+from ..special.eft import two_sum as _two_sum
 
 __all__ = [
     "theorem2",
@@ -67,35 +70,10 @@ THEOREMS = ("theorem2", "theorem3", "theorem4", "theorem5")
 # double-double helpers (error-free transformations; Dekker 1971, Knuth)
 # ---------------------------------------------------------------------------
 
-_SPLIT = 134217729.0  # 2**27 + 1
 _TWO_PI = 6.283185307179586  # 2 pi rounded to double
 _TWO_PI_D1 = 2.4492935982947064e-16  # 2 pi - _TWO_PI, rounded
 _TWO_PI_D2 = -5.989539619436679e-33  # 2 pi - _TWO_PI - _TWO_PI_D1, rounded
 _MAX_PHASE = 2.0**52  # rad; beyond, the multiple of 2 pi is no longer an exact double
-
-
-def _two_sum(a, b):
-    s = a + b
-    bb = s - a
-    return s, (a - (s - bb)) + (b - bb)
-
-
-def _quick_two_sum(a, b):  # |a| >= |b|
-    s = a + b
-    return s, b - (s - a)
-
-
-def _split(a):
-    c = _SPLIT * a
-    hi = c - (c - a)
-    return hi, a - hi
-
-
-def _two_prod(a, b):
-    p = a * b
-    ah, al = _split(a)
-    bh, bl = _split(b)
-    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
 
 
 def _dd_add(a, b):

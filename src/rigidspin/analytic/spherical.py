@@ -97,6 +97,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..rotations import axis_angle_dcm, dcm_from_quaternion
+from ..special.eft import two_prod as _two_prod
+from ..special.eft import two_sum as _two_sum
 
 __all__ = ["sphere_attitude", "sphere", "frame_K"]
 
@@ -113,26 +115,6 @@ TORQUE_FREE_THRESHOLD = 2.0**-54
 # --------------------------------------------------------------------------
 # double-double helpers (error-free transformations) for the huge phases
 # --------------------------------------------------------------------------
-_SPLIT = 134217729.0  # 2^27 + 1
-
-
-def _two_sum(a, b):
-    s = a + b
-    bb = s - a
-    return s, (a - (s - bb)) + (b - bb)
-
-
-def _split(a):
-    c = _SPLIT * a
-    hi = c - (c - a)
-    return hi, a - hi
-
-
-def _two_prod(a, b):
-    p = a * b
-    ah, al = _split(a)
-    bh, bl = _split(b)
-    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
 
 
 def _dd_add(ah, al, bh, bl):

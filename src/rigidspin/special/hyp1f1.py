@@ -43,6 +43,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import loggamma
 
+from .eft import two_prod as _two_prod
+
 __all__ = ["hyp1f1", "MEASURED"]
 
 MEASURED = (
@@ -202,16 +204,6 @@ def _rg_ratio(x):
     return np.where(pole, 0.0, 1.0)
 
 
-def _two_prod(a, b):
-    p = a * b
-    sp = 134217729.0
-    t = sp * a
-    ah = t - (t - a)
-    al = a - ah
-    t = sp * b
-    bh = t - (t - b)
-    bl = b - bh
-    return p, ((ah * bh - p) + ah * bl + al * bh) + al * bl
 
 
 def _log_abs_dd(r):
