@@ -1,5 +1,6 @@
 """solve(): the front door, method refusal, Trajectory output."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -47,3 +48,40 @@ def test_difference_requires_same_times():
     b = solve(c.replace(t=c.t[:-1]), "numerical")
     with pytest.raises(ValueError, match="different output times"):
         a.difference(b)
+
+
+def test_repeated_output_times():
+    c = rigidspin.Case(inertia=[3500.0, 1000.0, 4200.0], omega0=[0.01, -0.02, 0.33],
+                       torque_body=[-1.0, 1.0, 13.5], t=[0.0, 5.0, 5.0, 10.0])
+    tr = solve(c, "numerical")
+    assert np.array_equal(tr.omega[1], tr.omega[2]) and np.array_equal(tr.R_NB[1], tr.R_NB[2])
+
+
+def test_json_is_standard_even_with_overflowing_bound():
+    # A bound that overflowed (inf) or is unknown (nan) becomes null, not Infinity/NaN (RFC 8259).
+    tr = solve(rigidspin.example("romano-theorem4"), "exact")
+    tr = dataclasses.replace(tr, error_bound={"omega": np.where(tr.t > 100, np.inf, np.nan)})
+    d = json.loads(tr.to_json(), parse_constant=lambda name: pytest.fail(f"non-standard JSON {name}"))
+    assert set(d["error_bound"]["omega"]) == {None}
+    c = rigidspin.example("tsiotras-longuski")
+    assert "omega" not in solve(c, "first-order-simplified").error_bound  # no bound: omitted
+
+
+def test_spinup_methods_listed_only_where_they_run():
+    base = dict(inertia=[3500.0, 1000.0, 4200.0], t=np.linspace(0, 10, 11))
+    # no axial torque: Beck & Longuski's lambda = I3/M3 is undefined
+    c = rigidspin.Case(omega0=[0.01, 0.0, 0.3], torque_body=[0.1, 0.2, 0.0], **base)
+    assert rigidspin.applicable_methods(c) == ["auto", "numerical"]
+    assert solve(c).method == "numerical"
+    # omega_3 crosses zero within the span: zero order only
+    c = rigidspin.Case(omega0=[0.01, 0.0, 0.01], torque_body=[0.1, 0.2, -13.5], **base)
+    assert rigidspin.applicable_methods(c) == ["auto", "zero-order", "numerical"]
+    for m in rigidspin.applicable_methods(c):
+        assert np.all(np.isfinite(solve(c, m).omega))
+
+
+def test_nearly_axisymmetric_body_is_not_labelled_exact():
+    c = rigidspin.Case(inertia=[2.0 * (1 + 4e-13), 2.0, 2.0 * (1 - 4e-13)], omega0=[0.05, -0.04, 0.3],
+                       torque_body=[0.01, 0.0, -0.02], t=[0.0, 1.0])
+    assert "exact" not in rigidspin.applicable_methods(c)
+    assert solve(c).method != "exact"

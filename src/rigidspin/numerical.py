@@ -224,12 +224,15 @@ def propagate(
 
     atol = atol_scale * rtol * scale
     if T > 0:
+        # solve_ivp needs strictly increasing t_eval: integrate to the distinct
+        # times and map repeated output times back onto them.
+        t_unique, inverse = np.unique(t, return_inverse=True)
         sol = solve_ivp(
-            rhs, (0.0, T), y0, method="DOP853", t_eval=t, rtol=rtol, atol=atol
+            rhs, (0.0, T), y0, method="DOP853", t_eval=t_unique, rtol=rtol, atol=atol
         )
         if not sol.success:  # pragma: no cover - DOP853 on smooth RHS
             raise RuntimeError(f"integration failed: {sol.message}")
-        Y = sol.y.T
+        Y = sol.y.T[inverse]
         nfev = int(sol.nfev)
     else:
         Y = np.repeat(y0[None, :], t.size, axis=0)

@@ -124,7 +124,11 @@ def _pick(case: Case, method: str) -> tuple[Solver, str]:
         for s in all_:
             if s.estimate is None or s.applies(case) is not None:
                 continue
-            est = s.estimate(case)
+            try:
+                est = s.estimate(case)
+            except (ValueError, FloatingPointError) as exc:
+                reasons.append(f"{s.solution} has no error estimate here ({exc})")
+                continue
             if est <= case.rtol:
                 return s, f"auto: {s.solution} error estimate {est:.2g} meets rtol {case.rtol:.2g}"
             reasons.append(f"{s.solution} error estimate {est:.2g} exceeds rtol {case.rtol:.2g}")

@@ -136,7 +136,8 @@ class Trajectory:
             d["velocity"] = self.velocity.tolist()
         if self.euler312 is not None:
             d["euler312"] = self.euler312.tolist()
-        d["error_bound"] = {k: v.tolist() for k, v in self.error_bound.items()}
+        # JSON has no NaN/Infinity (RFC 8259): a bound that is unknown or overflowed is null.
+        d["error_bound"] = {k: _finite_or_none(v) for k, v in self.error_bound.items()}
         d["warnings"] = list(self.warnings)
         d["reason"] = self.reason
         for k, v in self.extra.items():
@@ -144,8 +145,8 @@ class Trajectory:
         return d
 
     def to_json(self, *, indent: int | None = None) -> str:
-        """JSON text of :meth:`to_dict` (full float precision)."""
-        return json.dumps(self.to_dict(), indent=indent)
+        """JSON text of :meth:`to_dict` (full float precision, standard JSON: no NaN/Infinity)."""
+        return json.dumps(self.to_dict(), indent=indent, allow_nan=False)
 
     def to_csv(self) -> str:
         """CSV text, one row per time: t, omega, quaternion (x, y, z, w), velocity, euler312."""
@@ -191,6 +192,13 @@ class Trajectory:
                 s.append(f"error bound on {k}: max {np.max(v):.3g} {units.get(k, '')}{kind}")
         s += [f"warning: {w}" for w in self.warnings]
         return "\n".join(s)
+
+
+def _finite_or_none(a: NDArray[np.float64]) -> Any:
+    """Nested lists of ``a`` with non-finite entries as ``None`` (JSON null)."""
+    obj = np.asarray(a, dtype=object)
+    obj[~np.isfinite(np.asarray(a, dtype=float))] = None
+    return obj.tolist()
 
 
 @dataclass(frozen=True)

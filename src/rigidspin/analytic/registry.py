@@ -18,8 +18,10 @@ from . import axisymmetric, spherical, spinup, thrusting
 
 __all__ = ["SOLVERS"]
 
-#: Relative tolerance of the equalities that select a closed form (I1 = I2, ...).
-MATCH_RTOL = 1e-12
+#: Relative tolerance of the equalities that select a closed form (I1 = I2, ...):
+#: a few ulps, so that a body that is only nearly axisymmetric is not labelled exact
+#: (the dropped asymmetry makes an error of that relative order per radian turned).
+MATCH_RTOL = 4e-16
 
 _NO_VELOCITY = (
     "Romano's solutions give omega and attitude only, and this case has a [force] "
@@ -117,10 +119,24 @@ SOLVERS: list[Solver] = [
 def _spinup_applies(case: Case) -> str | None:
     if case.torque_rotating is not None:
         return "the spin-up solutions need a constant body-fixed torque, not a rotating one"
+    if case.torque_at_zero[2] == 0.0:
+        return "Beck & Longuski's attitude needs an axial torque M3 != 0 (lambda = I3 / M3, their Eq. 23)"
     try:
         spinup.spinup_parameters(case.inertia, case.torque_at_zero, case.omega0)
     except ValueError as exc:
         return f"Tsiotras & Longuski's formulas are undefined here ({exc})"
+    return None
+
+
+def _first_order_applies(case: Case) -> str | None:
+    why = _spinup_applies(case)
+    if why is not None:
+        return why
+    w30 = case.omega0[2]
+    w3_end = w30 + case.torque_at_zero[2] * case.t[-1] / case.inertia[2]  # T&L Eq. 3
+    if w30 == 0.0 or np.sign(w3_end) != np.sign(w30):
+        return ("Tsiotras & Longuski's first order needs omega_3 away from zero over the span "
+                f"(omega_3 goes from {float(w30):.6g} to {float(w3_end):.6g} rad/s)")
     return None
 
 
@@ -178,10 +194,11 @@ def _spinup_trajectory(case: Case, method: str, solution: str, omega, bound, bou
         method=method,
         solution=solution,
         exact_parts=exact_parts,
-        error_bound={"omega": bound, "attitude": att_est},
+        error_bound={"attitude": att_est} if bound is None else {"omega": bound, "attitude": att_est},
         warnings=tuple(warns),
         case_name=case.name,
-        extra={"error_bound_kind": {"omega": bound_kind, "attitude": "estimate, not a proven bound"}},
+        extra={"error_bound_kind": {"attitude": "estimate, not a proven bound"}
+               | ({} if bound is None else {"omega": bound_kind})},
     )
 
 
@@ -206,7 +223,7 @@ def _run_first_order(case: Case) -> Trajectory:
 def _run_first_order_simplified(case: Case) -> Trajectory:
     omega = spinup.first_order_simplified(*_args(case))  # T&L Sec. 3.4, Eq. 25
     return _spinup_trajectory(case, "first-order-simplified", "tsiotras1996.first_order_simplified+beck1994",
-                              omega, np.full_like(case.t, np.nan), "none")
+                              omega, None, "none")
 
 
 def _omega_scale(case: Case) -> float:
@@ -236,8 +253,8 @@ def _estimate_from(kind: str):
 SOLVERS += [
     Solver("zero-order", "tsiotras1996.zero_order+beck1994", _spinup_applies, _run_zero_order,
            estimate=_estimate_from("zero-order")),
-    Solver("first-order-simplified", "tsiotras1996.first_order_simplified+beck1994", _spinup_applies,
+    Solver("first-order-simplified", "tsiotras1996.first_order_simplified+beck1994", _first_order_applies,
            _run_first_order_simplified),
-    Solver("first-order", "tsiotras1996.first_order+beck1994", _spinup_applies, _run_first_order,
+    Solver("first-order", "tsiotras1996.first_order+beck1994", _first_order_applies, _run_first_order,
            estimate=_estimate_from("first-order")),
 ]
