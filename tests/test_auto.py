@@ -116,9 +116,6 @@ def _exact_cases():
     out.append(("sphere", "romano2008.theorem1",
                 Case(inertia=[2.0, 2.0, 2.0], omega0=[0.1, 0.2, -0.3], t=np.linspace(0, 60, 13),
                      torque_body=[0.01, 0.0, 0.02])))
-    out.append(("theorem2-near-I1=I2(1+1e-13)", "romano2008.theorem2",
-                Case(inertia=[2.0 * (1 + 1e-13), 2.0, 3.0], omega0=[0.05, 0.0, 0.3], t=np.linspace(0, 60, 13),
-                     torque_body=[0.0, 0.0, 0.01])))
     return out
 
 
@@ -159,12 +156,6 @@ _AUTO_CRASHES = [
 
 
 @pytest.mark.parametrize("name,kw", _AUTO_CRASHES, ids=[n for n, _ in _AUTO_CRASHES])
-@pytest.mark.xfail(strict=True, raises=ValueError, reason=(
-    "BUG: solve(case) with method auto raises ValueError instead of falling back to numerical integration: "
-    "M3 = 0 (torque-free or transverse-torque asymmetric body: zero-order's Beck & Longuski attitude needs "
-    "M_z != 0, registry._estimate_from calls thrusting.attitude_error_estimate unguarded), omega_3(0) = 0 "
-    "and omega_3 crossing zero (first_order_error_estimate raises in spinup._canonical), repeated output "
-    "times (numerical.propagate passes them to solve_ivp t_eval, which needs strictly increasing times)"))
 def test_auto_falls_back_instead_of_raising(name, kw):
     kw = {"t": np.linspace(0.0, 10.0, 11), **kw}
     c = Case(**kw)

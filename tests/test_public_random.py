@@ -80,15 +80,10 @@ def exact_cases(seed: int) -> list[tuple[str, Case]]:
     w0 = np.array([0.05, -0.04, 0.3])
     t = _times(rng, _span(w0, 20))
     out += [
-        ("thm2-I1=I2(1+1e-13)", Case(inertia=[I * (1 + 1e-13), I, I3], omega0=w0, t=t,
-                                     torque_body=[0, 0, 0.01])),
-        ("thm5-I1=I2(1+1e-13)", Case(inertia=[I * (1 + 1e-13), I, I3], omega0=w0, t=t, R0=_rot(rng))),
         ("thm2-r0-tiny", Case(inertia=[I, I, I3], omega0=[0.05, -0.04, 1e-12], t=t, torque_body=[0, 0, 0.01])),
         ("thm4-tiny-torque", Case(inertia=[I, I, I3], omega0=[0.05, -0.04, 0.0], t=t,
                                   torque_body=[1e-15, -2e-15, 0.0])),
         ("thm2-tiny-torque", Case(inertia=[I, I, I3], omega0=w0, t=t, torque_body=[0, 0, 1e-14])),
-        ("sphere-near", Case(inertia=[2 * (1 + 4e-13), 2.0, 2 * (1 - 4e-13)], omega0=w0, t=t,
-                             torque_body=[0.01, 0.0, -0.02])),
     ]
     return out
 
@@ -232,10 +227,6 @@ def test_special_time_grids_spinup():
             _check_well_formed(c, solve(c, m), m)
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "BUG: repeated output times (allowed by Case: t non-decreasing) crash numerical.propagate "
-    "(scipy 'Values in t_eval are not properly sorted'), so solve(case, 'numerical') and auto fail; "
-    "e.g. t=[0, 5, 5, 10]"))
 def test_repeated_times_numerical():
     c = Case(inertia=[3500.0, 1000.0, 4200.0], omega0=[0.01, -0.02, 0.33], torque_body=[-1.0, 1.0, 13.5],
              t=[0.0, 5.0, 5.0, 10.0])
@@ -265,11 +256,6 @@ _LISTED_BUT_FAILING = [
 
 
 @pytest.mark.parametrize("name,kw", _LISTED_BUT_FAILING, ids=[n for n, _ in _LISTED_BUT_FAILING])
-@pytest.mark.xfail(strict=True, raises=ValueError, reason=(
-    "BUG: registry._spinup_applies only checks spinup_parameters, so applicable_methods lists zero-order / "
-    "first-order / first-order-simplified for cases where they raise ValueError at run time: M3 = 0 "
-    "(thrusting._params needs M_z != 0 for the attitude; T&L first order divides by M3), omega_3(0) = 0, "
-    "omega_3 crossing zero within the span (first order)"))
 def test_listed_methods_do_not_raise(name, kw):
     kw = {"t": np.linspace(0.0, 10.0, 11), **kw}
     c = Case(**kw)
@@ -279,13 +265,9 @@ def test_listed_methods_do_not_raise(name, kw):
 
 # ----------------------------------------------------------------------------- 2. exact means exact
 
-_NEAR_REASON = (
-    "BUG (minor): MATCH_RTOL = 1e-12 selects an exact theorem for inertias that differ by up to 1e-12 "
-    "relative and labels the result exact with no bound or warning; the dropped asymmetry makes a relative "
-    "omega error growing with the angle turned: sphere with I = 2 (1 + 4e-13), 2, 2 (1 - 4e-13), "
-    "torque [0.01, 0, -0.02], omega0 [0.05, -0.04, 0.3], 20 revolutions: 1.9e-10 relative (> 1e-11)")
-_EXACT = [pytest.param(n, c, id=n, marks=[pytest.mark.xfail(strict=True, reason=_NEAR_REASON)] if n == "sphere-near"
-                       else []) for n, c in exact_cases(31)]
+# Nearly symmetric bodies (I1 = I2 (1 + 1e-13), a sphere to 4e-13) are no longer matched to an
+# exact theorem (registry.MATCH_RTOL = 4e-16): tests/test_solve.py checks they are refused.
+_EXACT = [pytest.param(n, c, id=n) for n, c in exact_cases(31)]
 
 
 @pytest.mark.parametrize("name,case", _EXACT)
@@ -325,6 +307,8 @@ def test_bounds_hold_and_estimates_within_10x(name, case):
         true = {"omega": np.linalg.norm(tr.omega - ref.omega, axis=1),
                 "attitude": rotation_angle_between(tr.R_NB, ref.R_NB)}
         for q, err in true.items():
+            if q not in tr.error_bound:  # no bound nor estimate reported (first-order-simplified omega)
+                continue
             b = tr.error_bound[q]
             if kinds[q].startswith("bound") or kinds[q].startswith("exact"):
                 # a proven bound, with slack for the reference's own error
@@ -522,10 +506,6 @@ def test_json_keys_shapes_and_exact_round_trip(name, case, method):
     assert np.max(rotation_angle_between(Rotation.from_quat(q).as_matrix(), np.array(d["R_NB"]))) <= 1e-12
 
 
-@pytest.mark.xfail(strict=True, reason=(
-    "BUG: Trajectory.to_json writes NaN (first-order-simplified error_bound.omega is all NaN) and would "
-    "write Infinity (zero-order bound overflow): not valid JSON (RFC 8259), rejected by strict parsers "
-    "(JavaScript JSON.parse, json.loads with parse_constant); CASES.md promises JSON. Use null or omit"))
 def test_json_is_standard_for_first_order_simplified():
     c = Case(inertia=[3500.0, 1000.0, 4200.0], omega0=[0.1, -0.2, 0.33], torque_body=[-1.2, 1.5, 13.5],
              t=[0.0, 1.0])
