@@ -132,18 +132,24 @@ def solve_batch(
     vel = np.full((K, N, 3), np.nan) if has_v else None
     errors = [""] * K
     batch_fn = getattr(solver, "batch", None)
-    if batch_fn is not None:
-        for start in range(0, K, chunk):
-            sl = slice(start, min(K, start + chunk))
-            out = batch_fn(case, {k: v[sl] for k, v in params.items()})
-            omega[sl], R[sl] = out["omega"], out["R_NB"]
+    vectorised = batch_fn is not None
+    for start in range(0, K if vectorised else 0, chunk):
+        sl = slice(start, min(K, start + chunk))
+        out = batch_fn(case, {k: v[sl] for k, v in params.items()})
+        if out is None:  # the kernel does not cover this request (e.g. output grids)
+            vectorised = False
+            break
+        omega[sl], R[sl] = out["omega"], out["R_NB"]
+        if vel is not None:
+            vel[sl] = out["velocity"]
+        for k, msg in out.get("errors", {}).items():
+            errors[start + k] = msg
+            omega[start + k] = R[start + k] = np.nan
             if vel is not None:
-                vel[sl] = out["velocity"]
-            for k, msg in out.get("errors", {}).items():
-                errors[start + k] = msg
-            if progress:
-                progress(sl.stop, K)
-    else:
+                vel[start + k] = np.nan
+        if progress:
+            progress(sl.stop, K)
+    if not vectorised:
         for k in range(K):
             try:
                 ck = case.replace(**{_FIELD[n]: v[k] for n, v in params.items()})

@@ -250,9 +250,38 @@ def _estimate_from(kind: str):
     return estimate
 
 
+def _batch_zero_order(case: Case, params: dict) -> dict | None:
+    """Vectorised final states for solve_batch (one output time); None: use the per-case loop."""
+    if case.t.shape[0] != 1:
+        return None
+    K = next(iter(params.values())).shape[0]
+    if case.euler312_0 is not None:
+        e0, R_frame = case.euler312_0, np.eye(3)
+    else:
+        e0, R_frame = np.zeros(3), np.asarray(case.R0)
+    force = params.get("force", case.force_body)
+    mass = params.get("mass", case.mass)
+    out = thrusting.final_state_batch(
+        case.t[0], params.get("inertia", case.inertia), params.get("torque", case.torque_at_zero),
+        params.get("omega0", case.omega0), force=force, mass=mass if force is not None else None,
+        euler0=e0, v0=R_frame.T @ case.v0, fresnel=case.fresnel, vz=case.axial_velocity)
+    R_NB = R_frame @ dcm_from_euler312(out["euler312"])  # Beck & Longuski Eq. 47
+    vel = None if out["velocity"] is None else out["velocity"] @ R_frame.T
+    errors = dict(out["errors"])
+    if "inertia" in params:  # the inertia rules of Case validation, per sample, vectorised
+        I = params["inertia"]
+        tri = np.stack([I[:, 1] + I[:, 2] - I[:, 0], I[:, 0] + I[:, 2] - I[:, 1], I[:, 0] + I[:, 1] - I[:, 2]], 1)
+        bad = np.any(I <= 0, axis=1) | np.any(tri < -1e-12 * I, axis=1)
+        for k in np.flatnonzero(bad):
+            errors.setdefault(int(k), f"sample {k}: body.inertia: must be positive and satisfy the triangle "
+                                       f"inequality (got {I[k].tolist()})")
+    return {"omega": out["omega"][:, None], "R_NB": R_NB[:, None], "errors": errors,
+            "velocity": None if vel is None else vel[:, None]}
+
+
 SOLVERS += [
     Solver("zero-order", "tsiotras1996.zero_order+beck1994", _spinup_applies, _run_zero_order,
-           estimate=_estimate_from("zero-order")),
+           estimate=_estimate_from("zero-order"), batch=_batch_zero_order),
     Solver("first-order-simplified", "tsiotras1996.first_order_simplified+beck1994", _first_order_applies,
            _run_first_order_simplified),
     Solver("first-order", "tsiotras1996.first_order+beck1994", _first_order_applies, _run_first_order,
