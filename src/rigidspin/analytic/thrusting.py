@@ -55,7 +55,8 @@ from numpy.typing import ArrayLike, NDArray
 
 from scipy.integrate import cumulative_trapezoid
 
-from ..special.chirp import chirp_int_j0, i_0, i_n, int_j0, j_0
+from ..special.chirp import _Fn, chirp_int_j0_array, j0_array, n_integral_array
+from ..special.fresnel import fresnel_e, fresnel_e_boersma
 from .spinup import zero_order
 
 __all__ = [
@@ -130,52 +131,171 @@ def _times(t):
     return t, scalar
 
 
+def _i0a(x, a, fresnel: str = "exact"):
+    """``I_0(x; a)`` with array ``a`` broadcast against ``x`` (Beck & Longuski Eqs. 14, 18-20).
+
+    Same formula as :func:`rigidspin.special.chirp.i_0`:
+    ``sqrt(pi/|a|) E(sqrt(|a|/pi) x)``, conjugated for ``a < 0``, ``x`` for ``a = 0``.
+    """
+    x, a = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(a, dtype=float))
+    ab = np.abs(a)
+    nz = ab > 0
+    safe = np.where(nz, ab, 1.0)
+    Ef = fresnel_e if fresnel == "exact" else fresnel_e_boersma
+    val = np.sqrt(np.pi / safe) * np.asarray(Ef(np.sqrt(safe / np.pi) * x), dtype=complex)
+    val = np.where(a < 0, np.conj(val), val)
+    return np.where(nz, val, x.astype(complex))
+
+
+def _i1a(x, a):
+    """``I_1(x; a) = x^2 F_1(a x^2/2) = (1 - e^{-i a x^2/2})/(i a)`` (Eq. 15), array ``a``."""
+    x, a = np.broadcast_arrays(np.asarray(x, dtype=float), np.asarray(a, dtype=float))
+    return x * x * _Fn(0.5 * a * x * x, 1)
+
+
+class _PArr(NamedTuple):
+    """The constants of ``_Params`` as arrays of shape (K, 1)."""
+
+    lam: NDArray
+    rho: NDArray
+    mu: NDArray
+    kappa: NDArray
+    k1: NDArray
+    k2: NDArray
+    sx: NDArray
+    sy: NDArray
+    F: NDArray
+    tau0: NDArray
+
+
+def _params_arr(inertia, torque, omega0):
+    """Vectorised :func:`_params`: ``(params (K,1) arrays, bad (K,) bool, messages)``.
+
+    Samples that break a rule (``M_z = 0``, intermediate-axis spin, non-positive
+    or non-finite input) get ``bad = True``, a message, and harmless stand-in
+    values so that the arithmetic stays finite; their rows must be set to NaN.
+    """
+    I = np.asarray(inertia, dtype=float).reshape(-1, 3)
+    M = np.asarray(torque, dtype=float).reshape(-1, 3)
+    w0 = np.asarray(omega0, dtype=float).reshape(-1, 3)
+    K = max(I.shape[0], M.shape[0], w0.shape[0])
+    I, M, w0 = (np.broadcast_to(v, (K, 3)) for v in (I, M, w0))
+    Ix, Iy, Iz = I.T
+    Mx, My, Mz = M.T
+    msgs: dict[int, str] = {}
+    finite = np.all(np.isfinite(I), axis=1) & np.all(np.isfinite(M), axis=1) & np.all(np.isfinite(w0), axis=1)
+    pos = finite & np.all(I > 0, axis=1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        kx = (Iz - Iy) / Ix  # Eq. 5b
+        ky = (Iz - Ix) / Iy
+    bad_mz = pos & (Mz == 0)
+    bad_ax = pos & ~bad_mz & ~(kx * ky > 0)
+    bad = ~pos | bad_mz | bad_ax
+    for k in np.flatnonzero(bad):
+        if not finite[k]:
+            msgs[int(k)] = "inertia, torque and omega0 must be finite"
+        elif not pos[k]:
+            msgs[int(k)] = f"inertia must be positive, got {tuple(I[k].tolist())}"
+        elif bad_mz[k]:
+            msgs[int(k)] = ("Beck & Longuski's solution needs a nonzero axial torque M_z "
+                            "(it uses tau = omega_z as the independent variable); got M_z = 0")
+        else:
+            msgs[int(k)] = ("the spin axis z must be the major or the minor principal axis "
+                            f"(k_x k_y > 0); got k_x = {kx[k]:.6g}, k_y = {ky[k]:.6g}")
+    # stand-ins for bad samples (a valid Galileo-like body); rows set to NaN later
+    Ix, Iy, Iz = (np.where(bad, d, v) for v, d in ((Ix, 2985.0), (Iy, 2729.0), (Iz, 4183.0)))
+    Mx, My, Mz = (np.where(bad, d, v) for v, d in ((Mx, 0.0), (My, 0.0), (Mz, 13.5)))
+    tau0 = np.where(bad, 0.33, w0[:, 2])
+    kx = (Iz - Iy) / Ix  # Eq. 5b
+    ky = (Iz - Ix) / Iy
+    sigma = np.where(kx > 0, 1.0, -1.0)
+    sx, sy = np.sqrt(np.abs(kx)), np.sqrt(np.abs(ky))
+    k = sx * sy  # Eq. 5c
+    lam = Iz / Mz  # Eq. 24, lambda (s^2)
+    rho = sigma * k * lam  # Eq. 7
+    mu = lam + rho  # Eq. 36
+    kappa = lam - rho
+    k1 = 0.5 * (1.0 / sy + 1.0 / sx)  # Eq. 31
+    k2 = 0.5 * (1.0 / sy - 1.0 / sx)
+    # Eq. 8 (erratum 5): F = lambda [(M_x/I_x) sqrt(k_y) + i (M_y/I_y) sqrt(k_x)]
+    F = lam * (Mx / Ix * sy + 1j * My / Iy * sx)
+    col = lambda v: np.asarray(v)[:, None]  # noqa: E731
+    P = _PArr(*(col(v) for v in (lam, rho, mu, kappa, k1, k2, sx, sy, F, tau0)))
+    return P, bad, msgs
+
+
 class _Core(NamedTuple):
-    p: _Params
-    tau: NDArray
-    t: NDArray
-    A1: complex
-    Cphi: complex
+    p: _PArr
+    tau: NDArray  # (K, N)
+    t: NDArray  # (K, N) or (N,)
+    A1: NDArray  # (K, 1)
+    Cphi: NDArray
     phiz: NDArray
     phi: NDArray
-    J: dict  # J_0(tau; a, b) and J_0(tau0; a, b) for (a, b) = (mu, rho), (kappa, -rho)
+    J: dict  # (a, b) name -> (J_0(tau; a, b) (K,N), J_0(tau0; a, b) (K,1))
+    T0: NDArray  # tau0 (K, 1)
+
+
+def _core_arr(t, P: _PArr, w0, e0, fresnel) -> _Core:
+    """Euler angles for K cases at times t ((N,) shared or (K, N)); Eqs. 4, 9, 23, 27-35."""
+    w0 = np.asarray(w0, dtype=float).reshape(-1, 3)
+    e0 = np.asarray(e0, dtype=float).reshape(-1, 3)
+    lam, rho, mu, kappa, tau0 = P.lam, P.rho, P.mu, P.kappa, P.tau0
+    t = np.asarray(t, dtype=float)
+    tau = tau0 + t / lam  # Eq. 4: tau = (M_z/I_z) t + omega_z0
+    Nt = tau.shape[-1]
+    # evaluate every two-point function once on [tau0, tau] (column 0 is tau0)
+    xx = np.concatenate([np.broadcast_to(tau0, (tau.shape[0], 1)), tau], axis=1)
+
+    def pair(vals):
+        return vals[:, 1:] - vals[:, :1]
+
+    # Eq. 5a (erratum 5): Omega(tau0)
+    Om0 = w0[:, :1] * P.sy + 1j * w0[:, 1:2] * P.sx
+    I0rho = _i0a(tau0, rho, fresnel)
+    # Eq. 9 (tau0 != 0 reading): A1 = Omega(tau0) e^{-i rho tau0^2/2} - F I0(tau0; rho)
+    A1 = Om0 * np.exp(-0.5j * rho * tau0 * tau0) - P.F * I0rho
+    # Eq. 27 (tau0 != 0 reading)
+    Cphi = (e0[:, :1] + 1j * e0[:, 1:2]) * np.exp(0.5j * lam * tau0 * tau0)
+    J = {}
+    for name, a, b in (("mu", mu, rho), ("kappa", kappa, -rho)):
+        v = j0_array(xx, a, b)
+        J[name] = (v[:, 1:], v[:, :1])
+    # Eq. 34: I_phi1 = A1 I0*(tau0, tau; mu) + F J0(tau0, tau; mu, rho)
+    Iphi1 = A1 * pair(_i0a(xx, -mu, fresnel)) + P.F * (J["mu"][0] - J["mu"][1])
+    # Eq. 35: I_phi2 = A1* I0*(tau0, tau; kappa) + F* J0(tau0, tau; kappa, -rho)
+    Iphi2 = np.conj(A1) * pair(_i0a(xx, -kappa, fresnel)) + np.conj(P.F) * (J["kappa"][0] - J["kappa"][1])
+    # Eq. 30
+    Iphi = P.k1 * Iphi1 + P.k2 * Iphi2
+    # Eq. 27
+    phi = np.exp(-0.5j * lam * tau * tau) * (Cphi + lam * Iphi)
+    # Eq. 23: phi_z = phi_z0 + t (tau + tau0)/2
+    phiz = e0[:, 2:3] + 0.5 * t * (tau + tau0)
+    assert phi.shape[-1] == Nt
+    return _Core(P, tau, t, A1, Cphi, phiz, phi, J, tau0)
+
+
+_CACHE: dict = {}
 
 
 def _core(t, inertia, torque, omega0, euler0, fresnel) -> _Core:
-    p = _params(inertia, torque, omega0)
-    w0 = np.asarray(omega0, dtype=float).reshape(3)
-    e0 = np.asarray(euler0, dtype=float).reshape(3)
-    lam, rho, mu, kappa = p.lam, p.rho, p.mu, p.kappa
-    tau0 = p.tau0
-    tau = tau0 + t / lam  # Eq. 4: tau = (M_z/I_z) t + omega_z0
-    I0 = lambda x, a: i_0(x, a, fresnel=fresnel)  # noqa: E731  Eq. 20
-    # Eq. 5a (erratum 5): Omega(tau0)
-    Om0 = w0[0] * p.sy + 1j * w0[1] * p.sx
-    # Eq. 9 (tau0 != 0 reading): Omega = e^{i rho tau^2/2} [A1 + F I0(tau; rho)],
-    # A1 = Omega(tau0) e^{-i rho tau0^2/2} - F I0(tau0; rho)  (the bracket of Eq. 34)
-    A1 = Om0 * np.exp(-0.5j * rho * tau0 * tau0) - p.F * complex(I0(np.array(tau0), rho))
-    # Eq. 27 (tau0 != 0 reading): phi = e^{-i lam tau^2/2} [C_phi + lam I_phi(tau0, tau)]
-    Cphi = (e0[0] + 1j * e0[1]) * np.exp(0.5j * lam * tau0 * tau0)
-    t0a = np.array([tau0])
+    """Scalar-case core (validated by :func:`_params`), memoised on its inputs.
 
-    def diff(fun, *args):
-        return fun(tau, *args) - fun(t0a, *args)[0]
-
-    J = {}
-    for ab in ((mu, rho), (kappa, -rho)):
-        J[ab] = (j_0(tau, *ab), complex(j_0(t0a, *ab)[0]))
-    # Eq. 34: I_phi1 = A1 I0*(tau0, tau; mu) + F J0(tau0, tau; mu, rho)
-    Iphi1 = A1 * diff(I0, -mu) + p.F * (J[mu, rho][0] - J[mu, rho][1])
-    # Eq. 35: I_phi2 = A1* I0*(tau0, tau; kappa) + F* J0*(tau0, tau; -kappa, rho)
-    #   with J0*(tau0, tau; -kappa, rho) = int e^{i kappa u^2/2} I0(u; -rho) du = j_0(., kappa, -rho)
-    Iphi2 = np.conj(A1) * diff(I0, -kappa) + np.conj(p.F) * (J[kappa, -rho][0] - J[kappa, -rho][1])
-    # Eq. 30
-    Iphi = p.k1 * Iphi1 + p.k2 * Iphi2
-    # Eq. 27
-    phi = np.exp(-0.5j * lam * tau * tau) * (Cphi + lam * Iphi)
-    # Eq. 23: phi_z = lam (tau^2 - tau0^2)/2 + phi_z0 = phi_z0 + t (tau + tau0)/2
-    phiz = e0[2] + 0.5 * t * (tau + tau0)
-    return _Core(p, tau, t, A1, Cphi, phiz, phi, J)
+    ``solve()`` evaluates the angles and then the velocity on the same times;
+    the last two results are kept so the second call reuses the first.
+    """
+    _params(inertia, torque, omega0)  # raises ValueError on bad input
+    arrs = [np.asarray(v, dtype=float) for v in (t, inertia, torque, omega0, euler0)]
+    key = (tuple(a.tobytes() for a in arrs), tuple(a.shape for a in arrs), fresnel)
+    hit = _CACHE.get(key)
+    if hit is not None:
+        return hit
+    P, _bad, _msgs = _params_arr(inertia, torque, omega0)
+    c = _core_arr(arrs[0][None, :], P, omega0, euler0, fresnel)
+    if len(_CACHE) >= 2:
+        _CACHE.pop(next(iter(_CACHE)))
+    _CACHE[key] = c
+    return c
 
 
 def euler_angles(
@@ -225,7 +345,7 @@ def euler_angles(
     """
     tt, scalar = _times(t)
     c = _core(tt, inertia, torque, omega0, euler0, fresnel)
-    out = np.stack([c.phi.real, c.phi.imag, c.phiz], axis=-1)
+    out = np.stack([c.phi.real, c.phi.imag, c.phiz], axis=-1)[0]
     return out[0] if scalar else out
 
 
@@ -277,73 +397,79 @@ def velocity(
     m = float(mass)
     tt, scalar = _times(t)
     c = _core(tt, inertia, torque, omega0, euler0, fresnel)
+    out = _velocity_arr(c, force, np.array([[m]]), euler0, v0, fresnel, vz)[0]
+    return out[0] if scalar else out
+
+
+def _velocity_arr(c: _Core, force, mass, euler0, v0, fresnel: str, vz: str) -> NDArray[np.float64]:
+    """Velocity (K, N, 3) of K cases from their angle core (Beck & Longuski Eqs. 49-85)."""
     p = c.p
     lam, rho, mu, kappa = p.lam, p.rho, p.mu, p.kappa
-    tau, tau0 = c.tau, p.tau0
-    fb = np.asarray(force, dtype=float).reshape(3)
-    f = fb[0] + 1j * fb[1]  # Eq. 49
-    fz = fb[2]
-    vv0 = np.asarray(v0, dtype=float).reshape(3)
-    e0 = np.asarray(euler0, dtype=float).reshape(3)
-    I0 = lambda x, a: i_0(x, a, fresnel=fresnel)  # noqa: E731
-    t0a = np.array([tau0])
+    tau, tau0, tt = c.tau, c.T0, c.t
+    fb = np.asarray(force, dtype=float).reshape(-1, 3)
+    m = np.asarray(mass, dtype=float).reshape(-1, 1)
+    f = fb[:, :1] + 1j * fb[:, 1:2]  # Eq. 49
+    fz = fb[:, 2:3]
+    vv0 = np.asarray(v0, dtype=float).reshape(-1, 3)
+    e0 = np.asarray(euler0, dtype=float).reshape(-1, 3)
     dtau = tt / lam  # tau - tau0
+    xx = np.concatenate([np.broadcast_to(tau0, (tau.shape[0], 1)), tau], axis=1)
 
-    def diff(fun, *args):
-        return fun(tau, *args) - fun(t0a, *args)[0]
+    def pair(vals):
+        return vals[:, 1:] - vals[:, :1]
 
+    I0 = lambda a: _i0a(xx, a, fresnel)  # noqa: E731  I_0 at [tau0, tau], Eq. 20
     # exp(i phi_z0) exp(-i lam tau0^2/2): common factor of Eqs. 52-53
-    ph0 = np.exp(1j * e0[2] - 0.5j * lam * tau0 * tau0)
+    ph0 = np.exp(1j * e0[:, 2:3] - 0.5j * lam * tau0 * tau0)
     # Eq. 52: int e^{i phi_z} du = ph0 I0*(tau0, tau; lam)
-    int_ephiz = ph0 * diff(I0, -lam)
+    int_ephiz = ph0 * pair(I0(-lam))
 
     # Eq. 54 with Eqs. 34-35: int_{tau0}^{tau} I_phi(tau0, u) du
     def int_I0_two_point(a):
         # int_{tau0}^{tau} [I0(u;a) - I0(tau0;a)] du, K0(x) = x I0(x) - I1(x) (Eqs. 55-57)
-        def K0(x, a):
-            return x * I0(x, a) - i_n(x, a, 1)
+        i0 = I0(a)
+        return pair(xx * i0 - _i1a(xx, a)) - dtau * i0[:, :1]
 
-        return diff(K0, a) - dtau * I0(t0a, a)[0]
-
-    def int_J0_two_point(a, b):
-        # int_{tau0}^{tau} [J0(u;a,b) - J0(tau0;a,b)] du  (integral of J0, Eqs. 78-82)
-        Jt, Jt0 = c.J[a, b]
-        L = int_j0(tau, a, b, j0=Jt) - int_j0(t0a, a, b, j0=np.array([Jt0]))[0]
+    def int_J0_two_point(name, a, b):
+        # int_{tau0}^{tau} [J0(u;a,b) - J0(tau0;a,b)] du; int_0^x J0 = x J0 - N (by parts)
+        Jt, Jt0 = c.J[name]
+        Jx = np.concatenate([Jt0, Jt], axis=1)
+        L = pair(xx * Jx - n_integral_array(xx, a, b))
         return L - dtau * Jt0
 
     A1, F = c.A1, p.F
-    int_Iphi = p.k1 * (A1 * int_I0_two_point(-mu) + F * int_J0_two_point(mu, rho)) + p.k2 * (
-        np.conj(A1) * int_I0_two_point(-kappa) + np.conj(F) * int_J0_two_point(kappa, -rho)
+    int_Iphi = p.k1 * (A1 * int_I0_two_point(-mu) + F * int_J0_two_point("mu", mu, rho)) + p.k2 * (
+        np.conj(A1) * int_I0_two_point(-kappa) + np.conj(F) * int_J0_two_point("kappa", kappa, -rho)
     )
     # Eq. 53: int phi e^{i phi_z} du = ph0 [phi_0 (tau - tau0) + lam int I_phi du]
     int_phi_ephiz = ph0 * (c.Cphi * dtau + lam * int_Iphi)
     # Eq. 50 (lam d tau = dt)
-    vxy = (vv0[0] + 1j * vv0[1]) + (f / m) * lam * int_ephiz - 1j * (fz / m) * lam * int_phi_ephiz
+    vxy = (vv0[:, :1] + 1j * vv0[:, 1:2]) + (f / m) * lam * int_ephiz - 1j * (fz / m) * lam * int_phi_ephiz
 
     if vz == "eq85":
         # Eq. 85 (with lam (tau - tau0) = t)
-        vzz = vv0[2] + fz / m * tt
+        vzz = vv0[:, 2:3] + fz / m * tt
     else:
         # Eq. 84: int_{tau0}^{tau} phi(u) du, phi = e^{-i lam u^2/2} [C_phi + lam I_phi(tau0, u)]
-        E_lam = diff(I0, lam)  # int e^{-i lam u^2/2} du
+        E_lam = pair(I0(lam))  # int e^{-i lam u^2/2} du
 
         def S(a):
             # int e^{-i lam u^2/2} [I0(u;a) - I0(tau0;a)] du = J0(.; -lam, a) two-point - I0(tau0;a) E_lam
-            return diff(j_0, -lam, a) - I0(t0a, a)[0] * E_lam
+            return pair(j0_array(xx, -lam, a)) - _i0a(tau0, a, fresnel) * E_lam
 
-        def T(a, b):
+        def T(name, a, b):
             # int e^{-i lam u^2/2} [J0(u;a,b) - J0(tau0;a,b)] du
-            return diff(chirp_int_j0, lam, a, b) - c.J[a, b][1] * E_lam
+            return pair(chirp_int_j0_array(xx, lam, a, b)) - c.J[name][1] * E_lam
 
-        int_e_Iphi = p.k1 * (A1 * S(-mu) + F * T(mu, rho)) + p.k2 * (
-            np.conj(A1) * S(-kappa) + np.conj(F) * T(kappa, -rho)
+        int_e_Iphi = p.k1 * (A1 * S(-mu) + F * T("mu", mu, rho)) + p.k2 * (
+            np.conj(A1) * S(-kappa) + np.conj(F) * T("kappa", kappa, -rho)
         )
         Phi = c.Cphi * E_lam + lam * int_e_Iphi
         # Eq. 84 (dt = lam d tau): v_z = v_z0 + lam (i/2m)[f* Phi - f Phi*] + (f_z/m) t
         #   (i/2)(f* Phi - f Phi*) = -Im(f* Phi)
-        vzz = vv0[2] - (lam / m) * np.imag(np.conj(f) * Phi) + fz / m * tt
-    out = np.stack([vxy.real, vxy.imag, vzz], axis=-1)
-    return out[0] if scalar else out
+        vzz = vv0[:, 2:3] - (lam / m) * np.imag(np.conj(f) * Phi) + fz / m * tt
+    vzz = np.broadcast_to(vzz, vxy.shape)
+    return np.stack([vxy.real, vxy.imag, vzz], axis=-1)
 
 
 def small_angle_warnings(

@@ -60,6 +60,9 @@ __all__ = [
     "i_un",
     "i_dn",
     "j_0",
+    "j0_array",
+    "n_integral_array",
+    "chirp_int_j0_array",
     "j_n",
     "int_i_n",
     "int_i_un",
@@ -302,6 +305,170 @@ def _s_quadrature(x: NDArray, rate: float, integrand) -> NDArray[np.complex128]:
     return out.reshape(x.shape)
 
 
+# ----------------------------------------------------------------------------
+# Fixed-cost evaluation (steepest descent), array parameters
+# ----------------------------------------------------------------------------
+#: Below this beta = |b| x^2 / 2 the s-integrals are taken by a fixed
+#: 32-point Gauss-Legendre rule on [0, 1] (measured <= 2e-15 relative up to
+#: beta = 32 against mpmath); above it by steepest descent (cost independent of x).
+_BETA_GL = 16.0
+#: The steepest-descent rules need the pole s^2 = p of 1/(a - b s^2) away from
+#: the paths: beta * min(|p|, |p - 1|) >= this (measured: 1e-15 at 8, 1e-11 at 1.7).
+_POLE_MARGIN = 8.0
+_V_MAX = 6.2  # exp(-6.2^2) = 2e-17: truncation of the Gaussian-weighted path integrals
+_SD_NODES = 32
+
+
+@lru_cache(maxsize=4)
+def _glv(n: int) -> tuple[NDArray, NDArray]:
+    """Gauss-Legendre nodes and weights on [0, _V_MAX]."""
+    t, w = np.polynomial.legendre.leggauss(n)
+    return 0.5 * _V_MAX * (t + 1.0), 0.5 * _V_MAX * w
+
+
+def _e_p(p: NDArray) -> NDArray[np.float64]:
+    """``E(p) = int_0^1 ds / (p - s^2)`` for real ``p`` outside ``[0, 1]``."""
+    r = np.sqrt(np.abs(p))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # p > 1: artanh(1/sqrt p)/sqrt p;  p < 0: -atan(1/sqrt|p|)/sqrt|p|
+        return np.where(p > 1, np.arctanh(1.0 / np.where(p > 1, r, 2.0)) / r, -np.arctan(1.0 / r) / r)
+
+
+def _g_p(p: NDArray) -> NDArray[np.float64]:
+    """``G(p) = int_0^1 ds / (sqrt(1 - s^2) (p - s^2)) = sgn(p) pi / (2 sqrt(p (p - 1)))``, p outside [0, 1]."""
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return np.sign(p) * np.pi / (2.0 * np.sqrt(p * (p - 1.0)))
+
+
+def _wofz(z):
+    from scipy.special import wofz
+
+    return wofz(z)
+
+
+@lru_cache(maxsize=4)
+def _lag(n: int) -> tuple[NDArray, NDArray]:
+    """Gauss-Laguerre nodes and weights (weight e^{-z} on [0, inf))."""
+    from scipy.special import roots_laguerre
+
+    return roots_laguerre(n)
+
+
+@lru_cache(maxsize=4)
+def _herm_half(n: int) -> tuple[NDArray, NDArray]:
+    """The n positive nodes of 2n-point Gauss-Hermite: int_0^inf e^{-v^2} f(v^2) dv = sum w f(v^2)."""
+    z, w = np.polynomial.hermite.hermgauss(2 * n)
+    return z[n:].copy(), w[n:].copy()
+
+
+def _two_tier(far: NDArray, n_far: int, n_near: int, fun, out: NDArray) -> None:
+    """Evaluate ``fun(mask, n)`` with the smaller rule where ``far``, the larger elsewhere."""
+    for m, n in ((far, n_far), (~far, n_near)):
+        if np.any(m):
+            out[m] = fun(m, n)
+
+
+def _q_sd(beta: NDArray, p: NDArray) -> NDArray[np.complex128]:
+    """``Q(beta, p) = int_0^1 exp(-i beta s^2) / (p - s^2) ds`` by steepest descent, beta > 0.
+
+    The segment [0, 1] is deformed into the ray ``s = e^{-i pi/4} r`` from 0
+    (leg A) minus the path ``s^2 = 1 - i y`` from 1 (leg B); no pole lies
+    between them for real p outside [0, 1]. Leg A in closed form,
+    ``int_0^inf e^{-beta r^2}/(r^2 + q^2) dr = pi/(2q) w(i q sqrt(beta))``,
+    ``q^2 = -i p`` (w: Faddeeva function); leg B by Gauss-Laguerre in
+    ``z = beta y`` (12 nodes where the pole ``y = i (p - 1)`` is at
+    ``beta |p - 1| >= 30``, else 24; measured <= 6e-16 relative down to 8).
+    """
+    q = np.sqrt(-1j * p)
+    LA = -1j * np.exp(-0.25j * np.pi) * (np.pi / (2.0 * q)) * _wofz(1j * q * np.sqrt(beta))
+    integ = np.empty(beta.shape, dtype=complex)
+
+    def leg_b(m, n):
+        z, w = _lag(n)
+        y = z / beta[m, None]
+        # ds = -i dy / (2 sqrt(1 - i y)), p - s^2 = p - 1 + i y
+        return ((-0.5j) / (np.sqrt(1.0 - 1j * y) * ((p[m] - 1.0)[:, None] + 1j * y))) @ w
+
+    _two_tier(beta * np.abs(p - 1.0) >= 30.0, 12, 24, leg_b, integ)
+    LB = np.exp(-1j * beta) * integ / beta
+    return LA - LB
+
+
+def _j0_gl(X: NDArray, a: NDArray, b: NDArray) -> NDArray[np.complex128]:
+    """``J_0 = int_0^1 [e^{i X (a - b s^2)} - 1] / (i (a - b s^2)) ds``, fixed 32-point Gauss-Legendre."""
+    s, w = _gl01(32)
+    th = X[..., None] * (a[..., None] - b[..., None] * s * s)
+    # [e^{i th} - 1]/(i c) = X e^{i th/2} sinc(th/(2 pi)), regular at c = 0
+    f = X[..., None] * np.exp(0.5j * th) * np.sinc(th / (2.0 * np.pi))
+    return f @ w
+
+
+def _j0_canonical(X, a, b, x):
+    """``J_0`` for ``b >= 0`` (any a): GL, steepest descent, or the growing quadrature (rare)."""
+    out = np.empty(X.shape, dtype=complex)
+    beta = b * X
+    gl = beta <= _BETA_GL
+    if np.any(gl):
+        out[gl] = _j0_gl(X[gl], a[gl], b[gl])
+    rest = ~gl
+    if np.any(rest):
+        with np.errstate(divide="ignore", invalid="ignore"):
+            p = a / b
+        swap = rest & (p > 0) & (p < 1)
+        direct = rest & ~swap
+        margin = beta * np.minimum(np.abs(p), np.abs(p - 1.0))
+        sd = direct & (margin >= _POLE_MARGIN)
+        if np.any(sd):
+            # J_0 = (1/(i b)) [e^{i X a} Q(b X, a/b) - E(a/b)]  (s-representation of Eq. 40, n = 0)
+            Q = _q_sd(beta[sd], p[sd])
+            out[sd] = (np.exp(1j * X[sd] * a[sd]) * Q - _e_p(p[sd])) / (1j * b[sd])
+        if np.any(swap):
+            # by parts: J_0(x; a, b) = I_0(x; -a) I_0(x; b) - J_0(x; -b, -a), and
+            # J_0(x; -b, -a) = conj(J_0(x; b, a)) has p = b/a > 1
+            xs = x[swap]
+            i0a = xs * _Fn(-a[swap] * X[swap], 0)
+            i0b = xs * _Fn(b[swap] * X[swap], 0)
+            out[swap] = i0a * i0b - np.conj(_j0_canonical(X[swap], b[swap], a[swap], xs))
+        slow = direct & ~sd
+        if np.any(slow):
+            out[slow] = _j0_loop(x[slow], a[slow], b[slow])
+    return out
+
+
+def _j0_loop(x, a, b):
+    """Fallback: the composite Gauss-Legendre of :func:`j_n` (cost grows like |b| x^2)."""
+    out = np.empty(x.shape, dtype=complex)
+    for ai, bi in set(zip(a.tolist(), b.tolist())):
+        m = (a == ai) & (b == bi)
+
+        def f(s, xc, ai=ai, bi=bi):
+            return _i_n_arr(xc, bi * s * s - ai, 1)
+
+        out[m] = _s_quadrature(x[m], bi, f)
+    return out
+
+
+def j0_array(x: ArrayLike, mu: ArrayLike, rho: ArrayLike) -> NDArray[np.complex128]:
+    """``J_0(x; mu, rho)`` (Beck & Longuski Eqs. 40, 42) with ``x, mu, rho`` broadcast together.
+
+    Cost per point does not grow with ``|rho| x^2``: a fixed 32-point
+    Gauss-Legendre rule in ``s`` for ``|rho| x^2/2 <= 16``, else steepest
+    descent (:func:`_q_sd`, one Faddeeva function and 32 rational terms);
+    pole of ``1/(mu - rho s^2)`` in ``(0, 1)``: by-parts swap to ``J_0(x; -rho, -mu)``.
+    Only ``mu/rho`` within ``8/(|rho| x^2/2)`` of 0 or 1 falls back to the
+    growing quadrature of :func:`j_n`.
+    """
+    x, a, b = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, mu, rho)))
+    shape = x.shape
+    x, a, b = x.ravel(), a.ravel(), b.ravel()
+    X = 0.5 * x * x
+    neg = b < 0
+    # J_0(x; a, b) = conj(J_0(x; -a, -b))  (Eq. 39)
+    out = _j0_canonical(X, np.where(neg, -a, a), np.where(neg, -b, b), x)
+    out = np.where(neg, np.conj(out), out)
+    return out.reshape(shape)
+
+
 def j_n(x: ArrayLike, mu: float, rho: float, n: int) -> NDArray[np.complex128]:
     """``J_n(x; mu, rho) = int_0^x exp(i mu u^2/2) I_n(u; rho) du`` (Beck & Longuski Eqs. 40-45).
 
@@ -327,9 +494,10 @@ def j_n(x: ArrayLike, mu: float, rho: float, n: int) -> NDArray[np.complex128]:
 def j_0(x: ArrayLike, mu: float, rho: float) -> NDArray[np.complex128]:
     """``J_0(x; mu, rho) = int_0^x exp(i mu u^2/2) I_0(u; rho) du`` (Beck & Longuski Eqs. 42, 44, 63).
 
-    ``= int_0^1 [exp(i x^2 (mu - rho s^2)/2) - 1] / (i (mu - rho s^2)) ds``.
+    ``= int_0^1 [exp(i x^2 (mu - rho s^2)/2) - 1] / (i (mu - rho s^2)) ds``,
+    evaluated at a cost independent of ``x`` by :func:`j0_array`.
     """
-    return j_n(x, mu, rho, 0)
+    return j0_array(_as_float(x), float(mu), float(rho))
 
 
 def int_i_n(x: ArrayLike, rho: float, n: int) -> NDArray[np.complex128]:
@@ -362,12 +530,42 @@ def int_i_dn(x: ArrayLike, lam: float, n: int) -> NDArray[np.complex128]:
 
 
 def _n_integral(x: NDArray, mu: float, rho: float) -> NDArray[np.complex128]:
-    """``int_0^x u exp(i mu u^2/2) I_0(u; rho) du = int_0^1 I_2(x; rho s^2 - mu) ds``."""
+    """``int_0^x u exp(i mu u^2/2) I_0(u; rho) du`` (see :func:`n_integral_array`)."""
+    return n_integral_array(x, mu, rho)
 
-    def f(s, xc):
-        return _i_n_arr(xc, rho * s * s - mu, 2)
 
-    return _s_quadrature(x, rho, f)
+def n_integral_array(x: ArrayLike, mu: ArrayLike, rho: ArrayLike) -> NDArray[np.complex128]:
+    """``N(x; mu, rho) = int_0^x u exp(i mu u^2/2) I_0(u; rho) du``, arguments broadcast.
+
+    By parts with ``u e^{i mu u^2/2} = d/du[e^{i mu u^2/2}]/(i mu)`` (derived
+    here; replaces the quadrature of the series split of Beck & Longuski
+    Eqs. 78-82): ``N = [e^{i mu x^2/2} I_0(x; rho) - I_0(x; rho - mu)] / (i mu)``.
+    Used where ``|mu| x^2/2 >= 1`` (cancellation below that); else the
+    fixed-rule quadrature ``int_0^1 I_2(x; rho s^2 - mu) ds``.
+    """
+    x, a, b = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, mu, rho)))
+    shape = x.shape
+    x, a, b = x.ravel(), a.ravel(), b.ravel()
+    X = 0.5 * x * x
+    out = np.empty(x.shape, dtype=complex)
+    cf = np.abs(a) * X >= 1.0
+    if np.any(cf):
+        xc, ac, bc, Xc = x[cf], a[cf], b[cf], X[cf]
+        out[cf] = (np.exp(1j * ac * Xc) * xc * _Fn(bc * Xc, 0) - xc * _Fn((bc - ac) * Xc, 0)) / (1j * ac)
+    gl = ~cf & (np.abs(b) * X <= _BETA_GL)
+    if np.any(gl):
+        s_, w_ = _gl01(32)
+        xg = x[gl, None]
+        out[gl] = _i_n_arr(xg, b[gl, None] * s_ * s_ - a[gl, None], 2) @ w_
+    slow = ~cf & ~gl
+    for ai, bi in set(zip(a[slow].tolist(), b[slow].tolist())):
+        m = slow & (a == ai) & (b == bi)
+
+        def f(s, xc, ai=ai, bi=bi):
+            return _i_n_arr(xc, bi * s * s - ai, 2)
+
+        out[m] = _s_quadrature(x[m], bi, f)
+    return out.reshape(shape)
 
 
 def int_j0(
@@ -420,11 +618,16 @@ def chirp_int_j0(x: ArrayLike, lam: float, mu: float, rho: float) -> NDArray[np.
     """``int_0^x exp(-i lam w^2/2) J_0(w; mu, rho) dw``: the double integral behind Eq. 84.
 
     Needed for the axial velocity with the small transverse angles kept
-    (Beck & Longuski Eq. 84, 'integrating phi directly'). Evaluated as
+    (Beck & Longuski Eq. 84, 'integrating phi directly'). See
+    :func:`chirp_int_j0_array` (fixed cost when ``mu - rho = lam``, the case
+    of Eq. 84); otherwise evaluated as
     ``int_0^1 [I_0(x; lam - c) - I_0(x; lam)] / (i c) ds``, ``c = mu - rho s^2``.
     """
-    x = _as_float(x)
-    lam, mu, rho = float(lam), float(mu), float(rho)
+    return chirp_int_j0_array(_as_float(x), float(lam), float(mu), float(rho))
+
+
+def _chirp_int_j0_loop(x, lam, mu, rho):
+    """Composite Gauss-Legendre in s (cost grows like |rho| x^2), scalar parameters."""
 
     def f(s, xc):
         c = mu - rho * s * s
@@ -433,3 +636,88 @@ def chirp_int_j0(x: ArrayLike, lam: float, mu: float, rho: float) -> NDArray[np.
 
     # phase in s: (rho s^2) x^2 / 2 plus the lam - c shift; rate |rho| covers it
     return _s_quadrature(x, max(abs(rho), 1e-300), f)
+
+
+def _kfun(zeta):
+    """``K = int_1^inf exp(-zeta (t^2 - 1)) dt = sqrt(pi/zeta) w(i sqrt(zeta)) / 2``, Re zeta >= 0."""
+    r = np.sqrt(zeta)
+    return 0.5 * np.sqrt(np.pi) / r * _wofz(1j * r)
+
+
+def _t_sd(x, X, lam, b, p):
+    """Canonical (``b > 0``, ``a - b = lam``, p = a/b outside [0, 1]) steepest-descent form.
+
+    With ``c = a - b s^2``, ``lam - c = -b (1 - s^2)`` and
+    ``T = (x/(i b)) [D - F_0(lam X) E(p)]``,
+    ``D = int_0^1 F_0(-beta (1 - s^2)) / (p - s^2) ds``, ``beta = b X``,
+    ``F_0(z) = int_0^1 e^{-i z t^2} dt``. Split
+    ``F_0(-z) = sqrt(pi/(4z)) e^{i pi/4} - e^{iz} K(-i z)``: the first part
+    integrates to ``G(p)``; the second is deformed like :func:`_q_sd` (ray
+    ``s = e^{-i pi/4} v/sqrt(beta)``; path ``s^2 = 1 - i v^2/beta``, where
+    ``e^{-v^2} K = sqrt(pi) erfc(v)/(2 v)``).
+    """
+    from scipy.special import erfc
+
+    beta = b * X
+    v, w = _glv(_SD_NODES)
+    vb = v * v / beta[:, None]
+    pc = p[:, None]
+    sA = np.empty(beta.shape, dtype=complex)
+
+    def leg_a(m, n):
+        # int_0^inf e^{-v^2} K(v^2 - i beta) / (p + i v^2/beta) dv by half-range Gauss-Hermite
+        # (even integrand in v); 12 nodes where beta |p| >= 30, else 20 (measured 2e-15)
+        vv, ww = _herm_half(n)
+        v2 = vv * vv
+        return (_kfun(v2 - 1j * beta[m, None]) / (p[m, None] + 1j * v2 / beta[m, None])) @ ww
+
+    _two_tier(beta * np.abs(p) >= 30.0, 12, 20, leg_a, sA)
+    RA = np.exp(1j * beta) * np.exp(-0.25j * np.pi) / np.sqrt(beta) * sA
+    gB = erfc(v) / (np.sqrt(1.0 - 1j * vb) * (pc - 1.0 + 1j * vb))
+    RB = (-0.5j * np.sqrt(np.pi) / beta) * (gB @ w)
+    D = np.sqrt(np.pi / (4.0 * beta)) * np.exp(0.25j * np.pi) * _g_p(p) - (RA - RB)
+    return x / (1j * b) * (D - _Fn(lam * X, 0) * _e_p(p))
+
+
+def _t_gl(x, X, lam, b, p):
+    """Canonical form of :func:`_t_sd` by a fixed 32-point rule in s (small beta)."""
+    s_, w_ = _gl01(32)
+    beta = (b * X)[:, None]
+    f = (_Fn(-beta * (1.0 - s_ * s_), 0) - _Fn(lam * X, 0)[:, None]) / (p[:, None] - s_ * s_)
+    return x / (1j * b) * (f @ w_)
+
+
+def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLike) -> NDArray[np.complex128]:
+    """``int_0^x exp(-i lam w^2/2) J_0(w; mu, rho) dw`` with arguments broadcast.
+
+    Fixed cost per point where ``mu - rho = lam`` (to rounding; both uses in
+    Beck & Longuski Eq. 84 have it: ``mu - rho = kappa + rho = lambda``) and
+    ``p = mu/rho`` is outside ``[0, 1]`` with margin: a fixed 32-point rule for
+    ``|rho| x^2/2 <= 16``, else :func:`_t_sd` (32 Faddeeva and 32 erfc values).
+    Other parameters use the growing quadrature.
+    """
+    x, l, a, b = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, lam, mu, rho)))
+    shape = x.shape
+    x, l, a, b = x.ravel(), l.ravel(), a.ravel(), b.ravel()
+    neg = b < 0
+    # conj(T(x; lam, mu, rho)) = T(x; -lam, -mu, -rho)  (Eq. 39 applied inside)
+    l, a, b = (np.where(neg, -v, v) for v in (l, a, b))
+    X = 0.5 * x * x
+    out = np.empty(x.shape, dtype=complex)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p = a / b
+    matched = np.abs(l - a + b) <= 8 * np.finfo(float).eps * (np.abs(l) + np.abs(a) + np.abs(b))
+    beta = b * X
+    ok = matched & (b > 0) & ((p > 1) | (p < 0))
+    gl = ok & (beta <= _BETA_GL) & (np.minimum(np.abs(p), np.abs(p - 1.0)) >= 0.25)
+    sd = ok & (beta > _BETA_GL) & (beta * np.minimum(np.abs(p), np.abs(p - 1.0)) >= _POLE_MARGIN)
+    if np.any(gl):
+        out[gl] = _t_gl(x[gl], X[gl], l[gl], b[gl], p[gl])
+    if np.any(sd):
+        out[sd] = _t_sd(x[sd], X[sd], l[sd], b[sd], p[sd])
+    slow = ~(gl | sd)
+    for li, ai, bi in set(zip(l[slow].tolist(), a[slow].tolist(), b[slow].tolist())):
+        m = slow & (l == li) & (a == ai) & (b == bi)
+        out[m] = _chirp_int_j0_loop(x[m], li, ai, bi)
+    out = np.where(neg, np.conj(out), out)
+    return out.reshape(shape)
