@@ -57,6 +57,7 @@ __all__ = [
     "SpinupParameters",
     "spinup_parameters",
     "zero_order",
+    "zero_order_batch",
     "first_order",
     "first_order_simplified",
     "zero_order_error_bound",
@@ -264,6 +265,107 @@ def _chirp_solution(tau0, dtau, rho, F, Om_init, phase0=0.0):
     Omh = e_th * Oh + (Fh / q) * forced
     return _conj_if(Omh, neg)
 
+
+
+def _chirp_solution_arr(tau0, dtau, rho, F, Om_init):
+    """:func:`_chirp_solution` (T&L Eq. 6, same evaluation) with array parameters.
+
+    ``tau0, rho, F, Om_init`` of shape (K, 1) broadcast against ``dtau`` (K, N).
+    """
+    neg = rho < 0
+    r = np.abs(rho)
+    q = np.sqrt(r / np.pi)
+    tau = tau0 + dtau
+    x = tau * q
+    x0 = tau0 * q
+    Fh = np.where(neg, np.conj(F), F)
+    Oh = np.where(neg, np.conj(Om_init), Om_init)
+    theta = 0.5 * r * dtau * (2.0 * tau0 + dtau)
+    e_th = np.exp(1j * theta)
+    ph = np.conj(exp_i_pi_half_sq(x))
+    same = (np.sign(x) == np.sign(x0)) & (x != 0) & (x0 != 0)
+    A = fresnel_tail(x) * ph
+    A0 = np.where(x0 != 0, fresnel_tail(x0) * np.conj(exp_i_pi_half_sq(x0)), 0j)
+    forced = np.where(same, A - A0 * e_th, ph * (fresnel_e(x) - fresnel_e(x0)))
+    # T&L Eq. 6
+    Omh = e_th * Oh + (Fh / q) * forced
+    return np.where(neg, np.conj(Omh), Omh)
+
+
+def zero_order_batch(
+    t: ArrayLike, inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike
+) -> tuple[NDArray[np.float64], dict[int, str]]:
+    """:func:`zero_order` for K cases at once (T&L Eqs. 3, 6), problems reported as data.
+
+    Parameters
+    ----------
+    t : array_like, shape (N,) or (K, N)
+        Times, s, ``>= 0``: shared by all cases, or one row per case
+        (``(K, 1)`` for one final time per case).
+    inertia, torque, omega0 : array_like, shape (K, 3) (or (3,), shared)
+        kg m^2, N m, rad/s, as in :func:`zero_order`.
+
+    Returns
+    -------
+    omega : ndarray, shape (K, N, 3)
+        Body rates, rad/s; NaN rows for bad samples.
+    errors : dict[int, str]
+        Sample index -> message, for samples :func:`spinup_parameters` refuses,
+        with ``M3 = 0`` (use :func:`zero_order`), or non-finite inputs.
+
+    Notes
+    -----
+    Same formula and evaluation as :func:`zero_order`; rows agree with it to
+    rounding (tests: <= 1e-13 relative).
+    """
+    I = np.asarray(inertia, dtype=float).reshape(-1, 3)
+    M = np.asarray(torque, dtype=float).reshape(-1, 3)
+    w0 = np.asarray(omega0, dtype=float).reshape(-1, 3)
+    K = max(I.shape[0], M.shape[0], w0.shape[0])
+    I, M, w0 = (np.broadcast_to(v, (K, 3)) for v in (I, M, w0))
+    tt = np.asarray(t, dtype=float)
+    tt = np.broadcast_to(tt if tt.ndim == 2 else tt.reshape(1, -1), (K, tt.shape[-1] if tt.ndim else 1))
+    errors: dict[int, str] = {}
+    finite = np.all(np.isfinite(I) & np.isfinite(M) & np.isfinite(w0), axis=1)
+    I1, I2, I3 = (np.where(finite, v, 1.0) for v in I.T)
+    # T&L Eq. 5c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k1 = (I3 - I2) / I1
+        k2 = (I3 - I1) / I2
+    bad = ~finite | ~(I1 > 0) | ~(I2 > 0) | ~(I3 > 0) | ~(k1 * k2 > 0) | (M[:, 2] == 0)
+    bad |= ~np.all(np.isfinite(tt), axis=1) | np.any(tt < 0, axis=1)
+    for k in np.flatnonzero(bad):
+        if not finite[k]:
+            errors[int(k)] = "inertia, torque and omega0 must be finite"
+        elif not (I[k] > 0).all():
+            errors[int(k)] = f"principal moments of inertia must be > 0, got {I[k].tolist()}"
+        elif not k1[k] * k2[k] > 0:
+            errors[int(k)] = (f"the spin-up solution needs axis 3 to be the axis of largest (or least) inertia; "
+                              f"got I = {I[k].tolist()} kg m^2, k1 = {k1[k]:g}, k2 = {k2[k]:g}")
+        elif M[k, 2] == 0:
+            errors[int(k)] = "M3 = 0: zero_order_batch needs M3 != 0 (use zero_order)"
+        else:
+            errors[int(k)] = "t must be finite and >= 0"
+    k1 = np.where(bad, 0.5, k1)
+    k2 = np.where(bad, 0.5, k2)
+    M1, M2 = M[:, 0], M[:, 1]
+    M3 = np.where(bad, 1.0, M[:, 2])
+    w = np.where(bad[:, None], 0.0, w0)
+    sk = np.where(k1 > 0, 1.0, -1.0)
+    a1, a2 = np.sqrt(np.abs(k1)), np.sqrt(np.abs(k2))
+    k = a1 * a2
+    col = lambda v: np.asarray(v)[:, None]  # noqa: E731
+    # T&L Eq. 5a-5c
+    Om0 = col(w[:, 0] * a2 + 1j * w[:, 1] * a1)
+    G = a2 * M1 / I1 + 1j * a1 * M2 / I2
+    rho = sk * k * I3 / M3
+    F = col(G * I3 / M3)
+    dtau = col(M3 / I3) * np.where(bad[:, None], 0.0, tt)
+    tau0 = col(w[:, 2])
+    Om = _chirp_solution_arr(tau0, dtau, col(rho), F, Om0)
+    out = np.stack([Om.real / col(a2), Om.imag / col(a1), tau0 + dtau], axis=-1)  # T&L Eq. 3
+    out[bad] = np.nan
+    return out, errors
 
 def _omega_out(Om, w3, p, scalar):
     out = np.stack([Om.real / p.sqrt_k2, Om.imag / p.sqrt_k1, w3], axis=-1)

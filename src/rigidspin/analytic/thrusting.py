@@ -53,11 +53,9 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from scipy.integrate import cumulative_trapezoid
-
 from ..special.chirp import _Fn, chirp_int_j0_array, j0_array, n_integral_array
 from ..special.fresnel import fresnel_e, fresnel_e_boersma
-from .spinup import zero_order
+from .spinup import zero_order, zero_order_batch
 
 __all__ = [
     "euler_angles",
@@ -65,6 +63,7 @@ __all__ = [
     "small_angle_warnings",
     "attitude_error_estimate",
     "angular_velocity",
+    "final_state_batch",
     "SMALL_ANGLE_THRESHOLD",
 ]
 
@@ -538,7 +537,7 @@ def attitude_error_estimate(
       (dropped in Eq. 3c), which integrates twice into ``phi_z``.
 
     Both are evaluated along the analytic solution and integrated
-    (trapezoid on an internal grid fine enough for the nutation):
+    (cumulative Simpson on an internal grid fine enough for the nutation):
     ``delta phi_z(t) = int [omega_z (phi_x^2 - phi_y^2)/2 - omega_x phi_y] dt
     + int int (I_x - I_y) omega_x omega_y / I_z dt dt``.
     The errors in ``phi_x, phi_y`` are of third order and not included.
@@ -553,8 +552,8 @@ def attitude_error_estimate(
     inertia, torque, omega0, euler0 :
         As in :func:`euler_angles`.
     n_grid : int, optional
-        Points of the internal grid (default: 6 per radian of nutation phase,
-        at least 1001).
+        Points of the internal grid (default: 3 per radian of nutation phase,
+        at least 257; cumulative Simpson rule).
 
     Returns
     -------
@@ -564,18 +563,160 @@ def attitude_error_estimate(
     tt, scalar = _times(t)
     if np.any(tt < 0):
         raise ValueError("attitude_error_estimate needs times t >= 0")
-    p = _params(inertia, torque, omega0)
-    Ix, Iy, Iz = (float(v) for v in np.asarray(inertia, dtype=float).reshape(3))
-    hi = float(tt.max()) if tt.size else 0.0
-    tau_hi = p.tau0 + hi / p.lam
-    # nutation phase ~ mu tau^2/2 (Eq. 34 kernel); 6 points per radian (trapezoid, ~1e-2 relative)
-    phase = abs(p.mu) * max(abs(p.tau0), abs(tau_hi)) * abs(tau_hi - p.tau0)
-    n = n_grid or int(max(1001, 6 * np.ceil(phase)))
-    g = np.linspace(0.0, hi, n)
-    ang = euler_angles(g, inertia, torque, omega0, euler0)
-    w = zero_order(g, inertia, torque, omega0)
-    rate = w[:, 2] * (ang[:, 0] ** 2 - ang[:, 1] ** 2) / 2 - w[:, 0] * ang[:, 1]
-    dwz = cumulative_trapezoid((Ix - Iy) * w[:, 0] * w[:, 1] / Iz, g, initial=0.0)
-    drift = cumulative_trapezoid(rate + dwz, g, initial=0.0)
-    est = np.abs(np.interp(tt, g, drift))
+    _params(inertia, torque, omega0)  # raises ValueError on bad input
+    P, _bad, _msgs = _params_arr(inertia, torque, omega0)
+    hi = np.array([float(tt.max()) if tt.size else 0.0])
+    g, drift = _drift_arr(hi, P, inertia, torque, omega0, euler0, n_grid)
+    est = np.abs(np.interp(tt, g[0], drift[0]))
     return est[0] if scalar else est
+
+
+def _grid_size(hi, P: _PArr) -> int:
+    """Points of the internal grid of :func:`attitude_error_estimate`: 3 per radian of nutation phase."""
+    tau0 = P.tau0[:, 0]
+    lam = P.lam[:, 0]
+    tau_hi = tau0 + hi / lam
+    # nutation phase ~ mu tau^2/2 (Eq. 34 kernel)
+    phase = np.abs(P.mu[:, 0]) * np.maximum(np.abs(tau0), np.abs(tau_hi)) * np.abs(tau_hi - tau0)
+    return int(max(257, 3 * np.ceil(phase.max() if phase.size else 0.0) + 1))
+
+
+def _drift_arr(hi, P: _PArr, inertia, torque, omega0, euler0, n_grid=None):
+    """Grid (K, n) on [0, hi_k] and the first-order phi_z drift on it (see :func:`attitude_error_estimate`).
+
+    Cumulative Simpson rule (3 points per radian of nutation phase, at least
+    257 points): relative quadrature error ~ (1/3)^4/180 ~ 1e-4 of the drift.
+    """
+    from scipy.integrate import cumulative_simpson
+
+    I = np.broadcast_to(np.asarray(inertia, dtype=float).reshape(-1, 3), (P.lam.shape[0], 3))
+    n = int(n_grid) if n_grid else _grid_size(hi, P)
+    g = np.asarray(hi, dtype=float)[:, None] * np.linspace(0.0, 1.0, n)
+    c = _core_arr(g, P, omega0, euler0, "exact")
+    w, _err = zero_order_batch(g, inertia, torque, omega0)
+    ax, ay = c.phi.real, c.phi.imag
+    Ix, Iy, Iz = (I[:, j:j + 1] for j in range(3))
+    # dropped terms of Eq. 21 (phi_z rate) and of Eq. 1c (integrated once into omega_z)
+    rate = w[..., 2] * (ax**2 - ay**2) / 2 - w[..., 0] * ay
+    h = g[:, 1:2] - g[:, :1]
+    dwz = _cumsimpson(cumulative_simpson, (Ix - Iy) * w[..., 0] * w[..., 1] / Iz, h)
+    drift = _cumsimpson(cumulative_simpson, rate + dwz, h)
+    return g, drift
+
+
+def _cumsimpson(fun, y, h):
+    """Cumulative Simpson along axis 1 with per-row spacing h (K, 1); rows with h = 0 give 0."""
+    hs = np.where(h > 0, h, 1.0)
+    out = fun(y, dx=1.0, axis=1, initial=0.0) * hs
+    return np.where(h > 0, out, 0.0)
+
+
+def final_state_batch(
+    t_final: ArrayLike,
+    inertia: ArrayLike,
+    torque: ArrayLike,
+    omega0: ArrayLike,
+    force: ArrayLike | None = None,
+    mass: ArrayLike | None = None,
+    euler0: ArrayLike | None = None,
+    v0: ArrayLike | None = None,
+    *,
+    fresnel: str = "exact",
+    vz: str = "full",
+    estimate: bool = False,
+    chunk: int = 16384,
+) -> dict:
+    """Final states of K dispersed cases at once (Beck & Longuski Eqs. 9, 23-45, 50-85).
+
+    Parameters
+    ----------
+    t_final : float or array_like, shape (K,)
+        Final time of each case (a scalar is shared), s, ``>= 0``.
+    inertia, torque, omega0 : array_like, shape (K, 3) (or (3,), shared)
+        ``I_x, I_y, I_z`` (kg m^2), body torque (N m, ``M_z != 0``), initial
+        body rate (rad/s), as in :func:`euler_angles`.
+    force : array_like, shape (K, 3) or (3,), optional
+        Body force, N; with ``mass`` gives the velocity.
+    mass : array_like, shape (K,) or scalar, optional
+        kg, > 0.
+    euler0 : array_like, shape (K, 3) or (3,), optional
+        Initial 3-1-2 angles, rad (default 0).
+    v0 : array_like, shape (K, 3) or (3,), optional
+        Initial inertial velocity, m/s (default 0).
+    fresnel, vz :
+        As in :func:`velocity`.
+    estimate : bool
+        Also return :func:`attitude_error_estimate` at ``t_final`` (costs a
+        grid of >= 257 points per case; off by default).
+    chunk : int
+        Cases evaluated together (memory ~ chunk x 100 complex values per array).
+
+    Returns
+    -------
+    dict
+        ``omega`` (K, 3) rad/s (T&L Eq. 6 = Beck & Longuski Eq. 9),
+        ``euler312`` (K, 3) rad, ``velocity`` (K, 3) m/s or None,
+        ``attitude_error`` (K,) rad or None, ``errors`` dict[int, str].
+        A case that cannot be solved (``M_z = 0``, intermediate-axis spin,
+        non-positive inertia or mass, non-finite input, ``t < 0``) gets NaN
+        rows and its message in ``errors``; nothing is raised for it.
+
+    Notes
+    -----
+    Each row equals the scalar path (:func:`euler_angles`, :func:`velocity`,
+    :func:`rigidspin.analytic.spinup.zero_order`) to rounding (tests: 1e-13).
+    """
+    if vz not in ("full", "eq85"):
+        raise ValueError(f"vz must be 'full' or 'eq85', got {vz!r}")
+    if fresnel not in ("exact", "boersma"):
+        raise ValueError(f"fresnel must be 'exact' or 'boersma', got {fresnel!r}")
+    I = np.asarray(inertia, dtype=float).reshape(-1, 3)
+    M = np.asarray(torque, dtype=float).reshape(-1, 3)
+    w0 = np.asarray(omega0, dtype=float).reshape(-1, 3)
+    tf = np.atleast_1d(np.asarray(t_final, dtype=float)).reshape(-1)
+    e0 = np.zeros((1, 3)) if euler0 is None else np.asarray(euler0, dtype=float).reshape(-1, 3)
+    vv0 = np.zeros((1, 3)) if v0 is None else np.asarray(v0, dtype=float).reshape(-1, 3)
+    has_v = force is not None
+    if has_v and mass is None:
+        raise ValueError("final_state_batch: a force needs a mass")
+    fb = np.zeros((1, 3)) if force is None else np.asarray(force, dtype=float).reshape(-1, 3)
+    ms = np.ones(1) if mass is None else np.atleast_1d(np.asarray(mass, dtype=float)).reshape(-1)
+    K = max(a.shape[0] for a in (I, M, w0, tf, e0, vv0, fb, ms))
+    I, M, w0, e0, vv0, fb = (np.broadcast_to(a, (K, 3)) for a in (I, M, w0, e0, vv0, fb))
+    tf, ms = (np.broadcast_to(a, (K,)) for a in (tf, ms))
+    omega = np.full((K, 3), np.nan)
+    ang = np.full((K, 3), np.nan)
+    vel = np.full((K, 3), np.nan) if has_v else None
+    att = np.full(K, np.nan) if estimate else None
+    errors: dict[int, str] = {}
+    for a in range(0, K, chunk):
+        sl = slice(a, min(K, a + chunk))
+        P, bad, msgs = _params_arr(I[sl], M[sl], w0[sl])
+        extra = ~np.isfinite(tf[sl]) | (tf[sl] < 0) | ~np.all(np.isfinite(e0[sl]), axis=1)
+        if has_v:
+            extra |= ~(ms[sl] > 0) | ~np.all(np.isfinite(fb[sl]), axis=1) | ~np.all(np.isfinite(vv0[sl]), axis=1)
+        for k in np.flatnonzero(extra & ~bad):
+            msgs[int(k)] = ("t_final must be finite and >= 0, euler0 finite"
+                            + (", mass > 0, force and v0 finite" if has_v else ""))
+        bad = bad | extra
+        tk = np.where(bad, 0.0, tf[sl])[:, None]
+        e0k = np.where(bad[:, None], 0.0, e0[sl])
+        c = _core_arr(tk, P, np.where(bad[:, None], 0.0, w0[sl]), e0k, fresnel)
+        ang[sl] = np.stack([c.phi.real, c.phi.imag, c.phiz], axis=-1)[:, 0]
+        Ik = np.where(bad[:, None], (2985.0, 2729.0, 4183.0), I[sl])
+        Mk = np.where(bad[:, None], (0.0, 0.0, 13.5), M[sl])
+        wk, _ = zero_order_batch(tk, Ik, Mk, np.where(bad[:, None], (0.0, 0.0, 0.33), w0[sl]))
+        omega[sl] = wk[:, 0]
+        if has_v:
+            vel[sl] = _velocity_arr(c, np.where(bad[:, None], 0.0, fb[sl]), np.where(bad, 1.0, ms[sl]),
+                                    e0k, np.where(bad[:, None], 0.0, vv0[sl]), fresnel, vz)[:, 0]
+        if estimate:
+            _g, drift = _drift_arr(tk[:, 0], P, Ik, Mk, np.where(bad[:, None], (0.0, 0.0, 0.33), w0[sl]), e0k)
+            att[sl] = np.abs(drift[:, -1])
+        for k, msg in msgs.items():
+            errors[a + k] = msg
+        idx = np.flatnonzero(bad) + a
+        for arr in (omega, ang, vel, att):
+            if arr is not None:
+                arr[idx] = np.nan
+    return {"omega": omega, "euler312": ang, "velocity": vel, "attitude_error": att, "errors": errors}
