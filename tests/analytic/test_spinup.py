@@ -423,3 +423,28 @@ def test_validity_warnings():
     assert any("I3 > I1 >= I2" in s for s in w)
     w = validity_warnings(t, sym, M_TL, [0.0, 0.0, 0.01])
     assert any("1/(|rho| tau^2)" in s for s in w)
+
+
+def test_zero_order_batch_rows_equal_zero_order():
+    """Vectorised T&L Eq. 6: every row equals the scalar zero_order to <= 1e-13 relative; bad rows are NaN."""
+    from rigidspin.analytic.spinup import zero_order_batch
+
+    rng = np.random.default_rng(21)
+    K = 30
+    I = np.c_[rng.uniform(2500, 3000, K), rng.uniform(2500, 3000, K), rng.uniform(4000, 4400, K)]
+    I[2] = (3000.0, 3200.0, 1500.0)  # minor axis
+    M = np.c_[rng.normal(0, 1.5, (K, 2)), rng.uniform(-20, 20, K)]
+    w = np.c_[rng.normal(0, 0.02, (K, 2)), rng.uniform(-0.5, 0.5, K)]
+    M[5, 2] = 0.0  # refused by the batch (zero_order handles it separately)
+    I[6] = (3000.0, 4183.0, 3500.0)  # intermediate axis
+    t = np.linspace(0.0, 222.0, 7)
+    out, errors = zero_order_batch(t, I, M, w)
+    assert sorted(errors) == [5, 6]
+    assert np.all(np.isnan(out[[5, 6]]))
+    for k in set(range(K)) - {5, 6}:
+        ref = zero_order(t, I[k], M[k], w[k])
+        assert np.abs(out[k] - ref).max() <= 1e-13 * np.abs(ref).max()
+    # one final time per case
+    tf = rng.uniform(0, 300, K)[:, None]
+    out1, _ = zero_order_batch(tf, I, M, w)
+    assert np.abs(out1[0, 0] - zero_order(tf[0, 0], I[0], M[0], w[0])).max() <= 1e-13

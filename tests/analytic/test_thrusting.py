@@ -18,6 +18,7 @@ from rigidspin.analytic.thrusting import (
     angular_velocity,
     attitude_error_estimate,
     euler_angles,
+    final_state_batch,
     small_angle_warnings,
     velocity,
 )
@@ -259,3 +260,90 @@ def test_eq27_reading_for_nonzero_tau0():
     assert np.abs(phi - expected).max() <= 1e-15 * RAD
     printed = phi0 * np.exp(-0.5j * lam * tau**2)
     assert abs(printed[0] - phi0) > 1e-3 * RAD
+
+
+# ---------------------------------------------------------------------------
+# final_state_batch: rows equal the scalar path; bad samples become NaN rows
+# ---------------------------------------------------------------------------
+def _dispersed(rng, K):
+    I = np.c_[rng.normal(2985.0, 60.0, K), rng.normal(2729.0, 60.0, K), rng.normal(4183.0, 80.0, K)]
+    M = np.c_[rng.normal(-1.253, 0.3, K), rng.normal(-1.494, 0.3, K), rng.normal(13.5, 2.0, K)]
+    w0 = np.c_[rng.normal(0.0, 0.01, (K, 2)), rng.normal(3.15 * RPM, 0.02, K)]
+    return I, M, w0
+
+
+def test_final_state_batch_rows_equal_scalar_path():
+    rng = np.random.default_rng(11)
+    K = 24
+    I, M, w0 = _dispersed(rng, K)
+    I[3] = (2000.0, 2500.0, 1200.0)  # minor-axis spin
+    M[4, 2] = -M[4, 2]  # spin-down (stops before omega_z = 0 at these times)
+    f = np.c_[rng.normal(7.66, 1.0, K), rng.normal(-6.428, 1.0, K), rng.normal(10.0, 1.0, K)]
+    mass = rng.uniform(1500.0, 2500.0, K)
+    e0 = np.c_[rng.uniform(-0.02, 0.02, (K, 2)), rng.uniform(-np.pi, np.pi, K)]
+    v0 = rng.uniform(-1.0, 1.0, (K, 3))
+    tf = rng.uniform(10.0, 222.0, K)
+    tf[4] = 40.0
+    out = final_state_batch(tf, I, M, w0, f, mass, e0, v0)
+    assert out["errors"] == {}
+    for k in range(K):
+        a = euler_angles(tf[k], I[k], M[k], w0[k], e0[k])
+        v = velocity(tf[k], I[k], M[k], f[k], mass[k], w0[k], e0[k], v0[k])
+        w = angular_velocity(np.array([tf[k]]), I[k], M[k], w0[k])[0]
+        assert np.abs(out["euler312"][k] - a).max() <= 1e-13 * np.abs(a).max()
+        assert np.abs(out["velocity"][k] - v).max() <= 1e-13 * np.abs(v).max()
+        assert np.abs(out["omega"][k] - w).max() <= 1e-13 * np.abs(w).max()
+
+
+def test_final_state_batch_shared_time_eq85_and_estimate():
+    rng = np.random.default_rng(12)
+    I, M, w0 = _dispersed(rng, 6)
+    out = final_state_batch(GALILEO_T, I, M, w0, GALILEO_F, MASS, vz="eq85", estimate=True)
+    for k in range(6):
+        v = velocity(GALILEO_T, I[k], M[k], GALILEO_F, MASS, w0[k], vz="eq85")
+        assert np.abs(out["velocity"][k] - v).max() <= 1e-13 * np.abs(v).max()
+        est = attitude_error_estimate(np.array([GALILEO_T]), I[k], M[k], w0[k])[0]
+        # common internal grid size for the chunk: same estimate to the Simpson error (~1e-4)
+        assert abs(out["attitude_error"][k] - est) <= 2e-3 * est
+
+
+def test_final_state_batch_bad_samples_are_nan_rows():
+    I = np.array([GALILEO_I] * 5, dtype=float)
+    M = np.array([GALILEO_M] * 5, dtype=float)
+    w0 = np.array([GALILEO_W0] * 5, dtype=float)
+    M[1, 2] = 0.0  # M_z = 0
+    I[2] = (3000.0, 4183.0, 3500.0)  # intermediate axis
+    I[3, 0] = -1.0  # non-positive inertia
+    tf = np.array([100.0, 100.0, 100.0, 100.0, -5.0])  # t < 0
+    out = final_state_batch(tf, I, M, w0, GALILEO_F, MASS)
+    assert sorted(out["errors"]) == [1, 2, 3, 4]
+    assert "M_z" in out["errors"][1] and "k_x k_y" in out["errors"][2]
+    assert "positive" in out["errors"][3] and "t_final" in out["errors"][4]
+    for key in ("omega", "euler312", "velocity"):
+        assert np.all(np.isnan(out[key][1:]))
+        a = euler_angles(100.0, GALILEO_I, GALILEO_M, GALILEO_W0) if key == "euler312" else None
+        if a is not None:
+            assert np.abs(out[key][0] - a).max() <= 1e-13 * np.abs(a).max()
+
+
+def test_final_state_batch_long_horizons():
+    """t = 1e2 .. 1e6 s (omega_z grows to ~3e3 rad/s): finite, and equal to the scalar path."""
+    for T in (1e2, 1e4, 1e6):
+        out = final_state_batch(T, GALILEO_I, GALILEO_M, GALILEO_W0, GALILEO_F, MASS)
+        a = euler_angles(T, GALILEO_I, GALILEO_M, GALILEO_W0)
+        v = velocity(T, GALILEO_I, GALILEO_M, GALILEO_F, MASS, GALILEO_W0)
+        assert np.all(np.isfinite(out["velocity"])) and not out["errors"]
+        assert np.abs(out["euler312"][0] - a).max() <= 1e-13 * np.abs(a).max()
+        assert np.abs(out["velocity"][0] - v).max() <= 1e-13 * np.abs(v).max()
+
+
+def test_long_horizon_against_small_angle_integration():
+    """At t = 1000 s (|rho| tau^2/2 ~ 900: the steepest-descent branches) the closed forms still solve the model."""
+    t = np.linspace(0.0, 1000.0, 9)
+    I, M, w0 = GALILEO_I, (-0.2, 0.15, 13.5), GALILEO_W0
+    ang = euler_angles(t, I, M, w0)
+    v = velocity(t, I, M, GALILEO_F, MASS, w0)
+    P = propagate(t, np.array(I), np.array(w0), torque=np.array(M), force=np.array(GALILEO_F), mass=MASS,
+                  v0=np.zeros(3), euler0=np.zeros(3), model="small-angle", rtol=1e-13)
+    assert np.abs(ang - P.euler312).max() <= 1e-10 * RAD
+    assert np.abs(v - P.velocity).max() <= 1e-9 * np.abs(P.velocity).max()

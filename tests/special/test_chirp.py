@@ -664,3 +664,115 @@ def test_regenerate_reference_table():
         for old, fresh in zip(rows, new[key], strict=True):
             assert old[:-1] == fresh[:-1]
             assert abs(_c(old[-1]) - _c(fresh[-1])) <= 1e-15 * max(abs(_c(fresh[-1])), 1e-300)
+
+
+# ---------------------------------------------------------------------------
+# fixed-cost evaluation at large arguments (steepest descent), against mpmath
+# ---------------------------------------------------------------------------
+# Dyadic x, mu, rho, lam (few bits) keep X = x^2/2, mu X, rho X exact in double,
+# so the test sees the method's error, not the rounding of a phase of 1e8.
+def _j0_mp_direct(x, a, b):
+    """J_0 = int_0^1 [e^{iX(a - b s^2)} - 1]/(i(a - b s^2)) ds, subintervals sized to the phase."""
+    X = mp.mpf(x) ** 2 / 2
+    f = lambda s: (mp.expj(X * (a - b * s * s)) - 1) / (1j * (a - b * s * s))  # noqa: E731
+    return mp.quad(f, _pts(0, 1, 4 * b * X))
+
+
+def _j0_mp_contour(x, a, b):
+    """Same value for b > 0, p = a/b outside [0, 1]: elementary part plus mpmath quadratures
+    along the two steepest-descent legs (ray s = e^{-i pi/4} r; s^2 = 1 - i y)."""
+    X = mp.mpf(x) ** 2 / 2
+    a, b = mp.mpf(a), mp.mpf(b)
+    beta, p = b * X, a / b
+    E = mp.quad(lambda s: 1 / (p - s * s), [0, 1])
+    w = 1 / mp.sqrt(beta)
+    LA = mp.quad(lambda r: mp.exp(-beta * r * r) / (p + 1j * r * r), [0, w, 10 * w, mp.inf]) * mp.expjpi(-0.25)
+    LB = mp.quad(lambda y: mp.exp(-beta * y) * (-1j) / (2 * mp.sqrt(1 - 1j * y) * (p - 1 + 1j * y)),
+                 [0, 1 / beta, 40 / beta, mp.inf]) * mp.expj(-beta)
+    return (mp.expj(X * a) * (LA - LB) - E) / (1j * b)
+
+
+def test_contour_reference_matches_direct_mpmath():
+    """The mpmath contour reference used at large arguments equals direct quadrature where both run."""
+    mp.mp.dps = 30
+    for x, a, b in [(0.75, 453.0, 143.0), (1.5, -30.0, 8.0), (2.0, 50.0, 10.0)]:
+        d, c = _j0_mp_direct(x, a, b), _j0_mp_contour(x, a, b)
+        assert abs(d - c) <= mp.mpf("1e-25") * abs(d)
+
+
+@pytest.mark.parametrize("beta_exp", [2, 4, 6, 8])
+def test_j0_large_arguments_mpmath(beta_exp):
+    """J_0 at |rho| x^2/2 = 1e2 .. 1e8 (cost independent of it) within 2e-15 relative (+ mu/rho pole cases)."""
+    mp.mp.dps = 30
+    x = 2.0 ** round(0.5 * np.log2(2 * 10.0**beta_exp / 143.0))
+    X = x * x / 2
+    assert x * x / 2 == X
+    for a, b in [(453.0, 143.0), (-30.5, 143.0), (166.5, -143.0), (143.0 * 1.5, 143.0)]:
+        got = complex(chirp.j_0(np.array([x]), a, b)[0])
+        if b > 0 and not 0 < a / b < 1:
+            ref = complex(_j0_mp_contour(x, a, b))
+        elif b < 0:
+            ref = complex(mp.conj(_j0_mp_contour(x, -a, -b)))
+        else:  # pole inside: by-parts swap, reference through the same identity in mpmath
+            I0m = lambda r: _I0m(x, r)  # noqa: E731
+            ref = complex(I0m(-a) * I0m(b) - mp.conj(_j0_mp_contour(x, b, a)))
+        assert abs(got - ref) <= 2e-15 * abs(ref), (a, b, abs(got - ref) / abs(ref))
+
+
+def test_j0_array_broadcast_and_cost_paths():
+    """j0_array: parameters per point; small, moderate, swapped and large beta all agree with j_n's quadrature."""
+    rng = np.random.default_rng(7)
+    x = rng.uniform(0.0, 1.5, 40)
+    mu = rng.uniform(-500, 500, 40)
+    rho = rng.uniform(-200, 200, 40)
+    got = chirp.j0_array(x, mu, rho)
+    for xi, m, r, g in zip(x, mu, rho, got):
+        def f(s, xc, m=m, r=r):
+            return chirp._i_n_arr(xc, r * s * s - m, 1)
+
+        ref = complex(chirp._s_quadrature(np.array([xi]), r, f)[0])
+        assert abs(g - ref) <= EPS * (1 + (abs(m) + abs(r)) * xi * xi / 2) * max(abs(ref), xi * xi / 2)
+
+
+def test_int_j0_closed_form_by_parts():
+    """int_0^x u e^{i mu u^2/2} I_0(u; rho) du = [e^{i mu x^2/2} I_0(x; rho) - I_0(x; rho - mu)]/(i mu) vs mpmath."""
+    mp.mp.dps = 30
+    # (the REF table entries of test_int_j0_mpmath check it at Galileo's arguments)
+    for x, mu, rho in [(3.0, 5.0, -2.0), (0.5, 40.0, 15.0)]:
+        X = mp.mpf(x) ** 2 / 2
+        ref = mp.quad(lambda s: (1j / (rho * s * s - mu)) * (x * mp.expj(-(rho * s * s - mu) * X) - _I0m_c(x, rho * s * s - mu)),
+                      _pts(0, 1, 4 * abs(rho) * X)) if abs(mu) * x * x / 2 >= 1 else None
+        got = complex(chirp.n_integral_array(x, mu, rho))
+        if ref is not None:
+            _check(got, complex(ref), (abs(mu) + abs(rho)) * x * x / 2, x**3 / 3)
+
+
+def _I0m_c(x, r):
+    """I_0(x; r) for real r in mpmath (r may be 0)."""
+    return _I0m(x, r)
+
+
+def _t_mp_direct(x, lam, a, b):
+    """int_0^x e^{-i lam w^2/2} J_0(w; a, b) dw = (x/(ib)) int_0^1 [F_0(-b X (1-s^2)) - F_0(lam X)]/(p - s^2) ds
+    for a - b = lam (Beck & Longuski Eq. 84 case); F_0 by mpmath's Fresnel integrals."""
+    X = mp.mpf(x) ** 2 / 2
+    p = mp.mpf(a) / b
+
+    def F0(z):  # int_0^1 e^{-i z t^2} dt = I_0(1; 2z)
+        return _I0m(1, 2 * z) if z != 0 else mp.mpf(1)
+
+    f = lambda s: (F0(-b * X * (1 - s * s)) - F0(lam * X)) / (p - s * s)  # noqa: E731
+    return x / (1j * b) * mp.quad(f, _pts(0, 1, 4 * abs(b) * X))
+
+
+@pytest.mark.parametrize("x", [0.25, 0.75, pytest.param(1.5, marks=pytest.mark.slow),
+                               pytest.param(3.0, marks=pytest.mark.slow)])
+def test_chirp_int_j0_fast_mpmath(x):
+    """Fixed-cost chirp_int_j0 (Eq. 84 parameters) against mpmath: x = 0.25 (fixed rule, beta = 4.5), 0.75
+    (steepest descent, beta = 40); slow: beta = 160 and 645."""
+    mp.mp.dps = 30
+    lam, rho = 309.875, 143.25
+    for a, b in [(lam + rho, rho), (lam - rho, -rho)]:
+        got = complex(chirp.chirp_int_j0(np.array([x]), lam, a, b)[0])
+        ref = complex(_t_mp_direct(x, lam, a, b))
+        _check(got, ref, 1.0, x**3 / 2)

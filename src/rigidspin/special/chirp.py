@@ -394,44 +394,55 @@ def _q_sd(beta: NDArray, p: NDArray) -> NDArray[np.complex128]:
     return LA - LB
 
 
-def _j0_gl(X: NDArray, a: NDArray, b: NDArray) -> NDArray[np.complex128]:
-    """``J_0 = int_0^1 [e^{i X (a - b s^2)} - 1] / (i (a - b s^2)) ds``, fixed 32-point Gauss-Legendre."""
-    s, w = _gl01(32)
+def _j0_gl(X: NDArray, a: NDArray, b: NDArray, n: int = 32) -> NDArray[np.complex128]:
+    """``J_0 = int_0^1 [e^{i X (a - b s^2)} - 1] / (i (a - b s^2)) ds``, fixed n-point Gauss-Legendre.
+
+    The integrand is entire in s; 32 points hold 2e-15 up to ``beta = b X = 32``
+    (measured), and n points up to about ``beta = n``.
+    """
+    s, w = _gl01(n)
     th = X[..., None] * (a[..., None] - b[..., None] * s * s)
     # [e^{i th} - 1]/(i c) = X e^{i th/2} sinc(th/(2 pi)), regular at c = 0
     f = X[..., None] * np.exp(0.5j * th) * np.sinc(th / (2.0 * np.pi))
     return f @ w
 
 
+#: Largest beta for which the bucketed fixed Gauss-Legendre rule is used when
+#: steepest descent is not (pole near the paths); beyond it, the growing quadrature.
+_BETA_GL_MAX = 1024.0
+
+
 def _j0_canonical(X, a, b, x):
     """``J_0`` for ``b >= 0`` (any a): GL, steepest descent, or the growing quadrature (rare)."""
     out = np.empty(X.shape, dtype=complex)
     beta = b * X
-    gl = beta <= _BETA_GL
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p = np.where(b > 0, a / np.where(b > 0, b, 1.0), 0.0)
+    swap = (beta > _BETA_GL) & (p > 0) & (p < 1)
+    margin = beta * np.minimum(np.abs(p), np.abs(p - 1.0))
+    sd = (beta > _BETA_GL) & ~swap & (margin >= _POLE_MARGIN)
+    gl = ~swap & ~sd & (beta <= _BETA_GL_MAX)
     if np.any(gl):
-        out[gl] = _j0_gl(X[gl], a[gl], b[gl])
-    rest = ~gl
-    if np.any(rest):
-        with np.errstate(divide="ignore", invalid="ignore"):
-            p = a / b
-        swap = rest & (p > 0) & (p < 1)
-        direct = rest & ~swap
-        margin = beta * np.minimum(np.abs(p), np.abs(p - 1.0))
-        sd = direct & (margin >= _POLE_MARGIN)
-        if np.any(sd):
-            # J_0 = (1/(i b)) [e^{i X a} Q(b X, a/b) - E(a/b)]  (s-representation of Eq. 40, n = 0)
-            Q = _q_sd(beta[sd], p[sd])
-            out[sd] = (np.exp(1j * X[sd] * a[sd]) * Q - _e_p(p[sd])) / (1j * b[sd])
-        if np.any(swap):
-            # by parts: J_0(x; a, b) = I_0(x; -a) I_0(x; b) - J_0(x; -b, -a), and
-            # J_0(x; -b, -a) = conj(J_0(x; b, a)) has p = b/a > 1
-            xs = x[swap]
-            i0a = xs * _Fn(-a[swap] * X[swap], 0)
-            i0b = xs * _Fn(b[swap] * X[swap], 0)
-            out[swap] = i0a * i0b - np.conj(_j0_canonical(X[swap], b[swap], a[swap], xs))
-        slow = direct & ~sd
-        if np.any(slow):
-            out[slow] = _j0_loop(x[slow], a[slow], b[slow])
+        # bucket: n = 32 * 2^j points for beta <= 16 * 2^j
+        nb = 32 * 2 ** np.ceil(np.log2(np.maximum(beta[gl], _BETA_GL) / _BETA_GL)).astype(int)
+        idx = np.flatnonzero(gl)
+        for n in np.unique(nb):
+            ii = idx[nb == n]
+            out[ii] = _j0_gl(X[ii], a[ii], b[ii], int(n))
+    if np.any(sd):
+        # J_0 = (1/(i b)) [e^{i X a} Q(b X, a/b) - E(a/b)]  (s-representation of Eq. 40, n = 0)
+        Q = _q_sd(beta[sd], p[sd])
+        out[sd] = (np.exp(1j * X[sd] * a[sd]) * Q - _e_p(p[sd])) / (1j * b[sd])
+    if np.any(swap):
+        # by parts: J_0(x; a, b) = I_0(x; -a) I_0(x; b) - J_0(x; -b, -a), and
+        # J_0(x; -b, -a) = conj(J_0(x; b, a)) has p = b/a > 1
+        xs = x[swap]
+        i0a = xs * _Fn(-a[swap] * X[swap], 0)
+        i0b = xs * _Fn(b[swap] * X[swap], 0)
+        out[swap] = i0a * i0b - np.conj(_j0_canonical(X[swap], b[swap], a[swap], xs))
+    slow = ~(gl | sd | swap)
+    if np.any(slow):
+        out[slow] = _j0_loop(x[slow], a[slow], b[slow])
     return out
 
 
