@@ -242,7 +242,6 @@ def _core_arr(t, P: _PArr, w0, e0, fresnel) -> _Core:
     lam, rho, mu, kappa, tau0 = P.lam, P.rho, P.mu, P.kappa, P.tau0
     t = np.asarray(t, dtype=float)
     tau = tau0 + t / lam  # Eq. 4: tau = (M_z/I_z) t + omega_z0
-    Nt = tau.shape[-1]
     # evaluate every two-point function once on [tau0, tau] (column 0 is tau0)
     xx = np.concatenate([np.broadcast_to(tau0, (tau.shape[0], 1)), tau], axis=1)
 
@@ -270,7 +269,6 @@ def _core_arr(t, P: _PArr, w0, e0, fresnel) -> _Core:
     phi = np.exp(-0.5j * lam * tau * tau) * (Cphi + lam * Iphi)
     # Eq. 23: phi_z = phi_z0 + t (tau + tau0)/2
     phiz = e0[:, 2:3] + 0.5 * t * (tau + tau0)
-    assert phi.shape[-1] == Nt
     return _Core(P, tau, t, A1, Cphi, phiz, phi, J, tau0)
 
 

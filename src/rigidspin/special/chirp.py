@@ -32,9 +32,23 @@ amplifies errors by ``(n-1)/(|rho| x^2)`` per step (unstable for small
 * ``J_n`` uses ``v = s u`` in the inner integral, which gives
   ``J_n(x; mu, rho) = int_0^1 s^n I_{n+1}(x; rho s^2 - mu) ds`` (entire
   integrand), integrated by composite Gauss-Legendre with panels sized to
-  the phase ``|rho| x^2 s^2 / 2``. Cost grows like ``|rho| x^2`` per point
-  (about ``16 (|rho| x^2/(4 pi) + 1)`` evaluations); a steepest-descent
-  method whose cost does not grow with ``x`` is not implemented.
+  the phase ``|rho| x^2 s^2 / 2`` (cost grows like ``|rho| x^2``; used for
+  ``n >= 1`` and as the rare fallback below).
+* ``J_0`` (:func:`j0_array`) at a cost independent of ``x``: for
+  ``beta = |rho| x^2/2 <= 16`` a fixed 32-point rule; above, steepest
+  descent of ``int_0^1 e^{-i beta s^2}/(p - s^2) ds`` (``p = mu/rho``): the
+  ray from the stationary point in closed form (Faddeeva function), the
+  endpoint path by 12-24 point Gauss-Laguerre; a pole ``p`` in (0, 1) is
+  moved out by the by-parts identity
+  ``J_0(x; a, b) = I_0(x; -a) I_0(x; b) - J_0(x; -b, -a)``.
+* ``int_0^x J_0`` needs ``int_0^x u e^{i mu u^2/2} I_0(u; rho) du``, which is
+  closed form by parts (:func:`n_integral_array`).
+* ``chirp_int_j0`` (:func:`chirp_int_j0_array`) with ``mu - rho = lam`` (the
+  case of Eq. 84) by the same steepest descent applied to
+  ``int_0^1 F_0(-beta (1 - s^2))/(p - s^2) ds`` (Faddeeva and erfc on the
+  paths); other parameters by the growing quadrature.
+* Measured against mpmath (30 digits, tests): <= 2e-15 relative for
+  ``J_0`` at ``beta = 1e2 .. 1e8`` with exact (dyadic) inputs.
 * ``I_dn`` rotates the contour of ``int_{w0}^inf e^{iw} w^{-(n+1)/2} dw``
   (``w = lam u^2/2``) to ``w = w0 + i y``: a smooth, exponentially decaying
   integrand, integrated by Gauss-Legendre in ``y = w0 (e^s - 1)``.
@@ -51,6 +65,10 @@ from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+
+from scipy.special import erfc as _sp_erfc
+from scipy.special import roots_laguerre as _sp_roots_laguerre
+from scipy.special import wofz as _sp_wofz
 
 from .fresnel import fresnel_e, fresnel_e_boersma
 
@@ -341,17 +359,14 @@ def _g_p(p: NDArray) -> NDArray[np.float64]:
 
 
 def _wofz(z):
-    from scipy.special import wofz
-
-    return wofz(z)
+    """Faddeeva function ``w(z) = e^{-z^2} erfc(-i z)`` (scipy)."""
+    return _sp_wofz(z)
 
 
 @lru_cache(maxsize=4)
 def _lag(n: int) -> tuple[NDArray, NDArray]:
     """Gauss-Laguerre nodes and weights (weight e^{-z} on [0, inf))."""
-    from scipy.special import roots_laguerre
-
-    return roots_laguerre(n)
+    return _sp_roots_laguerre(n)
 
 
 @lru_cache(maxsize=4)
@@ -667,8 +682,7 @@ def _t_sd(x, X, lam, b, p):
     ``s = e^{-i pi/4} v/sqrt(beta)``; path ``s^2 = 1 - i v^2/beta``, where
     ``e^{-v^2} K = sqrt(pi) erfc(v)/(2 v)``).
     """
-    from scipy.special import erfc
-
+    erfc = _sp_erfc
     beta = b * X
     v, w = _glv(_SD_NODES)
     vb = v * v / beta[:, None]
