@@ -135,7 +135,8 @@ def matched(name: str, case, method: str, floor: dict[str, float]) -> None:
             say(f"Basilisk RK4: no step met the accuracy; the last tried took {t_b:.1f} s with error "
                 f"{fmt_err(e_b)} (so its ratio is > {t_b / t_an:.0f}x)")
         else:
-            say(f"Basilisk RK4 at dt = {dt:g} s (largest meeting that accuracy): {t_b * 1e3:.2f} ms; error {fmt_err(e_b)}")
+            say(f"Basilisk RK4 at dt = {dt:g} s (largest meeting that accuracy): {t_b * 1e3:.2f} ms; "
+                f"error {fmt_err(e_b)}")
             rows.append(("Basilisk RK4", t_b, t_b / t_an))
     else:
         say("Basilisk: not installed (pip install -e '.[bench]')")
@@ -157,7 +158,10 @@ def horizon() -> None:
     say("| case | t = 1e2 s | t = 1e4 s | t = 1e6 s | max/min |\n|---|---|---|---|---|")
     for label, name, method in cases:
         base = rigidspin.example(name)
-        ts = [best_time(lambda c=base.replace(t=[T]): rigidspin.solve(c, method), repeat=3) for T in (1e2, 1e4, 1e6)]
+        ts = []
+        for T in (1e2, 1e4, 1e6):
+            c = base.replace(t=[T])
+            ts.append(best_time(lambda: rigidspin.solve(c, method), repeat=3))
         say(f"| {label} | " + " | ".join(f"{x * 1e6:.0f} us" for x in ts) + f" | {max(ts) / min(ts):.2f} |")
     base = rigidspin.example("romano-theorem3")
     row = []

@@ -42,7 +42,8 @@ def _spinup(rng, *, prolate=False, down=False, big=False, T=5.0, n=21, force=Fal
 
 def _true_errors(tr, ref) -> dict[str, float]:
     out = {
-        "omega": float(np.max(np.linalg.norm(tr.omega - ref.omega, axis=1)) / np.max(np.linalg.norm(ref.omega, axis=1))),
+        "omega": float(np.max(np.linalg.norm(tr.omega - ref.omega, axis=1))
+                       / np.max(np.linalg.norm(ref.omega, axis=1))),
         "attitude": float(np.max(rotation_angle_between(tr.R_NB, ref.R_NB))),
     }
     if ref.velocity is not None:

@@ -71,3 +71,15 @@ def test_spinup_initial_attitude_frames():
     assert np.max(rigidspin.rotations.rotation_angle_between(R0 @ a.R_NB, b.R_NB)) < 1e-14
     assert np.max(np.abs(b.velocity - a.velocity @ R0.T)) < 1e-14
     assert b.euler312 is None  # the angles are not from N then
+
+
+def test_zero_order_far_horizon_is_cheap_and_honest():
+    # One evaluation far out: the closed form stays finite and cheap; the attitude error
+    # estimate (a grid over the nutation) is not computed there and says so (null in JSON).
+    case = rigidspin.example("galileo-spinup").replace(t=[100.0, 1e6])
+    tr = rigidspin.solve(case, "zero-order")
+    assert np.all(np.isfinite(tr.omega)) and np.all(np.isfinite(tr.velocity))
+    assert np.isfinite(tr.error_bound["attitude"][0]) and np.isnan(tr.error_bound["attitude"][1])
+    assert any("not computed (null) beyond t = " in w for w in tr.warnings)
+    # v_z of the axial thrust alone grows like f_z t / m (Beck & Longuski Eq. 85 corrected)
+    assert abs(tr.velocity[1, 2] - 10.0 * 1e6 / 2000.0) < 1e-2 * 5000.0

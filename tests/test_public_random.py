@@ -200,7 +200,7 @@ _SPECIAL_TIMES = [
 
 @pytest.mark.parametrize("label,t", _SPECIAL_TIMES, ids=[s for s, _ in _SPECIAL_TIMES])
 def test_special_time_grids_exact(label, t):
-    for name, c in exact_cases(21)[:5]:
+    for _name, c in exact_cases(21)[:5]:
         c = c.replace(t=t)
         for m in _listed_minus_known_bug(c):
             if max(t) > 1e3 and m not in ("auto", "exact"):
@@ -316,13 +316,13 @@ def test_bounds_hold_and_estimates_within_10x(name, case):
 
 # ----------------------------------------------------------------------------- performance (silent hang)
 
-class _Timeout(Exception):
+class _TimeoutError(Exception):
     pass
 
 
 def _alarm(seconds):
     def handler(signum, frame):
-        raise _Timeout(f"took more than {seconds} s")
+        raise _TimeoutError(f"took more than {seconds} s")
 
     old = signal.signal(signal.SIGALRM, handler)
     signal.alarm(seconds)

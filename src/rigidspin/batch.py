@@ -77,7 +77,8 @@ def _samples(case: Case, overrides: Mapping[str, ArrayLike | None]) -> tuple[int
         toml, shape = DISPERSABLE[name]
         a = np.asarray(value, dtype=float)
         if a.ndim != 1 + len(shape) or a.shape[1:] != shape:
-            raise CaseError(f"{toml}: batch values must have shape (K, {', '.join(map(str, shape))})".replace(", )", ")"))
+            want = ", ".join(["K", *map(str, shape)])
+            raise CaseError(f"{toml}: batch values must have shape ({want})")
         if K is not None and a.shape[0] != K:
             raise CaseError(f"{toml}: {a.shape[0]} samples, but other fields have {K}")
         K = a.shape[0]
@@ -168,7 +169,9 @@ def solve_batch(
     return Batch(case.t, omega, R, vel, solver.method, solver.solution, tuple(errors), params)
 
 
-def dispersion(case: Case, spec: Mapping[str, Any], samples: int, seed: int | None = None) -> dict[str, NDArray[np.float64]]:
+def dispersion(
+    case: Case, spec: Mapping[str, Any], samples: int, seed: int | None = None
+) -> dict[str, NDArray[np.float64]]:
     """Draw dispersed fields about the nominal case.
 
     ``spec`` maps a field (``inertia``, ``torque``, ``omega0``, ``force``,

@@ -111,7 +111,8 @@ def _times(spec: Mapping[str, Any]) -> NDArray[np.float64]:
     if "times" in spec:
         extra = [k for k in ("start", "stop", "num", "step") if k in spec]
         if extra:
-            raise _fail("time.times", f"give either `times` or start/stop with num or step, not both (also got {extra})")
+            raise _fail("time.times",
+                        f"give either `times` or start/stop with num or step, not both (also got {extra})")
         return _array("time.times", spec["times"], (-1,))
     if "stop" not in spec:
         raise _fail("time", "needs `times`, or `stop` with `num` or `step`")
@@ -239,7 +240,7 @@ class Case:
             if len(tr) != 3:
                 raise _fail("torque.rotating", "must be (magnitude, rate, phase)", tr)
             names = ("magnitude", "rate", "phase")
-            vals = tuple(_number(f"torque.rotating.{n}", v) for n, v in zip(names, tr))
+            vals = tuple(_number(f"torque.rotating.{n}", v) for n, v in zip(names, tr, strict=True))
             set_(self, "torque_rotating", vals)
         if self.force_body is not None:
             set_(self, "force_body", _array("force.body", self.force_body, (3,)))

@@ -51,7 +51,8 @@ def _verify_line(traj: Trajectory) -> str:
     v = traj.extra.get("verify")
     if not v:
         return ""
-    s = f"verify against numerical at {len(v['times'])} times: |d omega| {v['omega']:.2e} rad/s, attitude {v['attitude']:.2e} rad"
+    s = (f"verify against numerical at {len(v['times'])} times: |d omega| {v['omega']:.2e} rad/s, "
+         f"attitude {v['attitude']:.2e} rad")
     if "velocity" in v:
         s += f", |d v| {v['velocity']:.2e} m/s"
     return s
@@ -69,7 +70,8 @@ def _cmd_solve(a: argparse.Namespace) -> int:
 def _compare_table(a: Trajectory, b: Trajectory) -> str:
     d = a.difference(b).max()
     lines = [
-        f"{a.case_name}: {a.method} ({a.solution}) against {b.method} ({b.solution}), {len(a)} output times, t up to {a.t[-1]:g} s",
+        f"{a.case_name}: {a.method} ({a.solution}) against {b.method} ({b.solution}), "
+        f"{len(a)} output times, t up to {a.t[-1]:g} s",
         f"  max |d omega|        {d['omega']:.3e} rad/s",
         f"  max attitude angle   {d['attitude']:.3e} rad",
     ]

@@ -106,7 +106,9 @@ class Trajectory:
 
     def difference(self, other: Trajectory) -> Difference:
         """Pointwise differences to ``other`` at the same times."""
-        if self.t.shape != other.t.shape or not np.allclose(self.t, other.t, rtol=0, atol=1e-12 * (1 + np.max(np.abs(self.t)))):
+        same = self.t.shape == other.t.shape and np.allclose(
+            self.t, other.t, rtol=0, atol=1e-12 * (1 + np.max(np.abs(self.t), initial=0.0)))
+        if not same:
             raise ValueError("trajectories have different output times")
         dv = None
         if self.velocity is not None and other.velocity is not None:

@@ -740,7 +740,8 @@ def test_int_j0_closed_form_by_parts():
     # (the REF table entries of test_int_j0_mpmath check it at Galileo's arguments)
     for x, mu, rho in [(3.0, 5.0, -2.0), (0.5, 40.0, 15.0)]:
         X = mp.mpf(x) ** 2 / 2
-        ref = mp.quad(lambda s: (1j / (rho * s * s - mu)) * (x * mp.expj(-(rho * s * s - mu) * X) - _I0m_c(x, rho * s * s - mu)),
+        ref = mp.quad(lambda s: (1j / (rho * s * s - mu))
+                      * (x * mp.expj(-(rho * s * s - mu) * X) - _I0m_c(x, rho * s * s - mu)),
                       _pts(0, 1, 4 * abs(rho) * X)) if abs(mu) * x * x / 2 >= 1 else None
         got = complex(chirp.n_integral_array(x, mu, rho))
         if ref is not None:

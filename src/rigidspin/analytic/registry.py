@@ -181,6 +181,10 @@ def _spinup_trajectory(case: Case, method: str, solution: str, omega, bound, bou
         )
     warns.append("attitude: small-angle approximation (Beck & Longuski Eq. 22); error_bound.attitude is an "
                  "estimate, not a proven bound")
+    if np.any(np.isnan(att_est)):
+        t_ok = case.t[~np.isnan(att_est)]
+        warns.append("attitude error estimate not computed (null) beyond t = "
+                     f"{(t_ok.max() if t_ok.size else 0.0):.6g} s: its nutation grid would grow with the horizon")
     if vel is not None:
         part = "Eq. 84 (full small-angle)" if case.axial_velocity == "full" else "Eq. 85 (approximation)"
         warns.append(f"velocity: Beck & Longuski small-angle solution, axial part by {part}, "
@@ -254,7 +258,6 @@ def _batch_zero_order(case: Case, params: dict) -> dict | None:
     """Vectorised final states for solve_batch (one output time); None: use the per-case loop."""
     if case.t.shape[0] != 1:
         return None
-    K = next(iter(params.values())).shape[0]
     if case.euler312_0 is not None:
         e0, R_frame = case.euler312_0, np.eye(3)
     else:

@@ -503,7 +503,7 @@ def _adiabatic_plan(k):
     terms = mx * np.exp(-n * np.log(lam))
     small = np.nonzero((terms < 1e-17) & (n > 0))[0]
     if not small.size:  # pragma: no cover - k >= _K_ADIABATIC
-        raise RuntimeError("adiabatic series does not converge for k = %g" % k)
+        raise RuntimeError(f"adiabatic series does not converge for k = {k:g}")
     nmax = int(small[0])
     if nmax % 2:
         nmax += 1

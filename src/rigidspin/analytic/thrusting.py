@@ -564,9 +564,33 @@ def attitude_error_estimate(
     _params(inertia, torque, omega0)  # raises ValueError on bad input
     P, _bad, _msgs = _params_arr(inertia, torque, omega0)
     hi = np.array([float(tt.max()) if tt.size else 0.0])
+    if n_grid is None and _grid_size(hi, P) > MAX_ESTIMATE_GRID:
+        # The estimate integrates the nutation on a grid (3 points per radian); past
+        # MAX_ESTIMATE_GRID points its cost would grow with the horizon, so it is not
+        # computed there (NaN: unknown), rather than returned under-resolved.
+        ok = tt <= _horizon_for_grid(P, MAX_ESTIMATE_GRID)
+        est = np.full(tt.shape, np.nan)
+        if np.any(ok):
+            est[ok] = attitude_error_estimate(tt[ok], inertia, torque, omega0, euler0)
+        return est[0] if scalar else est
     g, drift = _drift_arr(hi, P, inertia, torque, omega0, euler0, n_grid)
     est = np.abs(np.interp(tt, g[0], drift[0]))
     return est[0] if scalar else est
+
+
+#: Largest internal grid of :func:`attitude_error_estimate` (beyond, the estimate is NaN).
+MAX_ESTIMATE_GRID = 200_001
+
+
+def _horizon_for_grid(P, n: int) -> float:
+    """Largest t whose estimate grid has at most ``n`` points (bisection on :func:`_grid_size`)."""
+    lo, hi = 0.0, 1.0
+    while _grid_size(np.array([hi]), P) <= n:
+        lo, hi = hi, 2.0 * hi
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if _grid_size(np.array([mid]), P) <= n else (lo, mid)
+    return lo
 
 
 def _grid_size(hi, P: _PArr) -> int:

@@ -65,7 +65,6 @@ from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-
 from scipy.special import erfc as _sp_erfc
 from scipy.special import roots_laguerre as _sp_roots_laguerre
 from scipy.special import wofz as _sp_wofz
@@ -464,7 +463,7 @@ def _j0_canonical(X, a, b, x):
 def _j0_loop(x, a, b):
     """Fallback: the composite Gauss-Legendre of :func:`j_n` (cost grows like |b| x^2)."""
     out = np.empty(x.shape, dtype=complex)
-    for ai, bi in set(zip(a.tolist(), b.tolist())):
+    for ai, bi in set(zip(a.tolist(), b.tolist(), strict=True)):
         m = (a == ai) & (b == bi)
 
         def f(s, xc, ai=ai, bi=bi):
@@ -584,7 +583,7 @@ def n_integral_array(x: ArrayLike, mu: ArrayLike, rho: ArrayLike) -> NDArray[np.
         xg = x[gl, None]
         out[gl] = _i_n_arr(xg, b[gl, None] * s_ * s_ - a[gl, None], 2) @ w_
     slow = ~cf & ~gl
-    for ai, bi in set(zip(a[slow].tolist(), b[slow].tolist())):
+    for ai, bi in set(zip(a[slow].tolist(), b[slow].tolist(), strict=True)):
         m = slow & (a == ai) & (b == bi)
 
         def f(s, xc, ai=ai, bi=bi):
@@ -741,7 +740,7 @@ def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLi
     if np.any(sd):
         out[sd] = _t_sd(x[sd], X[sd], l[sd], b[sd], p[sd])
     slow = ~(gl | sd)
-    for li, ai, bi in set(zip(l[slow].tolist(), a[slow].tolist(), b[slow].tolist())):
+    for li, ai, bi in set(zip(l[slow].tolist(), a[slow].tolist(), b[slow].tolist(), strict=True)):
         m = slow & (l == li) & (a == ai) & (b == bi)
         out[m] = _chirp_int_j0_loop(x[m], li, ai, bi)
     out = np.where(neg, np.conj(out), out)
