@@ -29,6 +29,7 @@ sweep: $(STAMP_TEST)
 	$(PY) -m pytest -q -m slow
 
 bench: $(STAMP_TEST)
+	-$(PY) -m pip install --quiet -e ".[bench]"  # Basilisk, optional: skipped in the table if it fails
 	$(PY) benchmarks/run_all.py
 
 clean:
