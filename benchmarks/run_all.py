@@ -169,7 +169,7 @@ def horizon() -> None:
         c = base.replace(t=[T])
         row.append(best_time(lambda c=c: numerical_reference(c, rtol=1e-10), repeat=1, min_time=0.0))
     say(f"| DOP853 rtol 1e-10, Theorem 3 case | {row[0] * 1e3:.1f} ms | {row[2] * 1e3:.0f} ms | "
-        f"~{row[2] * 100:.0f} s (extrapolated: 1e3 s took {row[1] * 1e3:.0f} ms, linear in t) | |")
+        f"not run (1e3 s took {row[1] * 1e3:.0f} ms, 1e4 s {row[2]:.0f} s) | |")
 
 
 def batch() -> None:
