@@ -145,13 +145,17 @@ def _is_axisymmetric(case: Case) -> bool:
     return abs(I1 - I2) <= MATCH_RTOL * max(I1, I2)
 
 
+def _beck_frame(case: Case):
+    """Beck & Longuski's initial angles and the inertial frame they are measured from (see above)."""
+    if case.euler312_0 is not None:
+        return case.euler312_0, np.eye(3)
+    return np.zeros(3), np.asarray(case.R0)
+
+
 def _beck_attitude_velocity(case: Case):
     """R_NB (N,3,3), velocity (N,3) or None, angles, warnings from Beck & Longuski."""
     M = case.torque_at_zero
-    if case.euler312_0 is not None:
-        e0, R_frame = case.euler312_0, np.eye(3)
-    else:
-        e0, R_frame = np.zeros(3), np.asarray(case.R0)
+    e0, R_frame = _beck_frame(case)
     angles = thrusting.euler_angles(case.t, case.inertia, M, case.omega0, e0)  # Beck & Longuski Eqs. 23-45
     R_NB = R_frame @ dcm_from_euler312(angles)  # Beck & Longuski Eq. 47
     vel = None
@@ -246,7 +250,7 @@ def _estimate_from(kind: str):
             w_err = 0.0 if _is_axisymmetric(case) else float(spinup.zero_order_error_bound(*args)[-1])
         else:
             w_err = float(spinup.first_order_error_estimate(*args)[-1])
-        e0 = np.zeros(3) if case.euler312_0 is None else case.euler312_0
+        e0, _ = _beck_frame(case)
         att = float(np.max(thrusting.attitude_error_estimate(case.t, case.inertia, case.torque_at_zero,
                                                              case.omega0, e0)))
         return max(w_err / _omega_scale(case), att)
@@ -258,10 +262,7 @@ def _batch_zero_order(case: Case, params: dict) -> dict | None:
     """Vectorised final states for solve_batch (one output time); None: use the per-case loop."""
     if case.t.shape[0] != 1:
         return None
-    if case.euler312_0 is not None:
-        e0, R_frame = case.euler312_0, np.eye(3)
-    else:
-        e0, R_frame = np.zeros(3), np.asarray(case.R0)
+    e0, R_frame = _beck_frame(case)
     force = params.get("force", case.force_body)
     mass = params.get("mass", case.mass)
     out = thrusting.final_state_batch(
