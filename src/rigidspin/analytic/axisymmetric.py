@@ -51,6 +51,7 @@ from ..rotations import axis_angle_dcm, orthonormality_error
 from ..special.eft import quick_two_sum as _quick_two_sum
 from ..special.eft import two_prod as _two_prod
 from ..special.eft import two_sum as _two_sum
+from ._common import as_times
 
 __all__ = [
     "theorem2",
@@ -131,15 +132,6 @@ def _reduce_2pi(hi, lo):
 # ---------------------------------------------------------------------------
 # input handling
 # ---------------------------------------------------------------------------
-
-
-def _times(t):
-    t = np.asarray(t, dtype=float)
-    if t.ndim > 1:
-        raise ValueError(f"t must be a scalar or a 1-D array of times, got shape {t.shape}")
-    if not np.all(np.isfinite(t)):
-        raise ValueError("t must be finite")
-    return np.atleast_1d(t), t.ndim == 0
 
 
 def _inertia(I, I3):
@@ -249,7 +241,7 @@ def theorem2(
     R_NB : ndarray, shape (N, 3, 3) (or (3, 3))
         Attitude, maps body components to inertial (Eq. 40 transposed).
     """
-    tt, scalar = _times(t)
+    tt, scalar = as_times(t)
     I, I3 = _inertia(I, I3)
     M3 = float(M3)
     p0, q0, r0 = _omega0(omega0)
@@ -322,7 +314,7 @@ def theorem3(
     R_NB : ndarray, shape (N, 3, 3)
         Attitude, body to inertial (Eq. 48 transposed).
     """
-    tt, scalar = _times(t)
+    tt, scalar = as_times(t)
     I, I3 = _inertia(I, I3)
     m = float(magnitude)
     phase = float(phase)
@@ -390,7 +382,7 @@ def theorem4(
         If ``r0 != 0`` (and ``I != I3``): the transverse torque would then turn in
         the sphere frame and no theorem of Romano's applies.
     """
-    tt, scalar = _times(t)
+    tt, scalar = as_times(t)
     I, I3 = _inertia(I, I3)
     M1 = float(M1)
     M2 = float(M2)
@@ -442,7 +434,7 @@ def theorem5(
     R_NB : ndarray, shape (N, 3, 3)
         Attitude, body to inertial (Eq. 59 transposed).
     """
-    tt, scalar = _times(t)
+    tt, scalar = as_times(t)
     I, I3 = _inertia(I, I3)
     p0, q0, r0 = _omega0(omega0)
     R0 = _rot0(R0)

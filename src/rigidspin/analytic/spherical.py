@@ -99,6 +99,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..rotations import axis_angle_dcm, dcm_from_quaternion
 from ..special.eft import two_prod as _two_prod
 from ..special.eft import two_sum as _two_sum
+from ._common import as_times
 
 __all__ = ["sphere_attitude", "sphere", "frame_K"]
 
@@ -645,17 +646,6 @@ def _dcm_from_su2(V):
     return dcm_from_quaternion(np.stack([x, y, z, w], axis=-1))
 
 
-def _as_time(t):
-    t_arr = np.asarray(t, dtype=float)
-    scalar = t_arr.ndim == 0
-    t1 = np.atleast_1d(t_arr)
-    if t1.ndim != 1:
-        raise ValueError(f"t must be a scalar or 1-D array, got shape {t_arr.shape}")
-    if not np.all(np.isfinite(t1)):
-        raise ValueError("t must be finite")
-    return t1, scalar
-
-
 def sphere_attitude(
     t: ArrayLike,
     omega0: ArrayLike,
@@ -685,7 +675,7 @@ def sphere_attitude(
     R_NB : ndarray, shape (N, 3, 3) (or (3, 3) for scalar t)
         Rotation matrices mapping body to inertial components.
     """
-    t1, scalar = _as_time(t)
+    t1, scalar = as_times(t)
     w0 = np.asarray(omega0, dtype=float).reshape(3)
     wd = np.asarray(omega_dot, dtype=float).reshape(3)
     R0m = np.eye(3) if R0 is None else np.asarray(R0, dtype=float).reshape(3, 3)
@@ -774,7 +764,7 @@ def sphere(
     I = float(I)
     if not I > 0:
         raise ValueError(f"I must be positive, got {I!r}")
-    t1, scalar = _as_time(t)
+    t1, scalar = as_times(t)
     wd = np.asarray(torque, dtype=float).reshape(3) / I
     w0 = np.asarray(omega0, dtype=float).reshape(3)
     omega = w0 + wd * t1[:, None]  # Romano Eq. 3 with I1 = I2 = I3

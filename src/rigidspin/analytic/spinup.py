@@ -53,6 +53,8 @@ from numpy.typing import ArrayLike, NDArray
 from rigidspin.special.expint import ei
 from rigidspin.special.fresnel import exp_i_pi_half_sq, fresnel_e, fresnel_tail
 
+from ._common import as_times
+
 __all__ = [
     "SpinupParameters",
     "spinup_parameters",
@@ -201,19 +203,6 @@ def spinup_parameters(inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike) 
         float(k1), float(k2), float(k), sk, float(rho), float(nu), G, F, Om0,
         float(w0[2]), float(dtau), float(epsilon), float(e), float(rho0), float(a1), float(a2),
     )
-
-
-def _time(t):
-    t_arr = np.asarray(t, dtype=float)
-    scalar = t_arr.ndim == 0
-    t1 = np.atleast_1d(t_arr)
-    if t1.ndim != 1:
-        raise ValueError(f"t must be a scalar or a 1-D array, got shape {t_arr.shape}")
-    if not np.all(np.isfinite(t1)):
-        raise ValueError("t must be finite")
-    if t1.size and t1.min() < 0:
-        raise ValueError(f"t must be >= 0 (initial state at t = 0), got min(t) = {t1.min():g} s")
-    return t1, scalar
 
 
 def _fresnel_diff(x, x0):
@@ -405,7 +394,7 @@ def zero_order(
     ValueError
         See :func:`spinup_parameters`; negative or non-finite t.
     """
-    t1, scalar = _time(t)
+    t1, scalar = as_times(t, nonnegative=True)
     p = spinup_parameters(inertia, torque, omega0)
     dtau_t = p.dtau_dt * t1
     tau = p.tau0 + dtau_t  # T&L Eq. 3: omega_3^0(t) = (M3/I3) t + omega_3(0)
@@ -597,7 +586,7 @@ def first_order(
         ``[0, max t]`` (the terms 1/tau, ln tau, Ei(rho tau^2/2) are undefined);
         and the cases of :func:`spinup_parameters`.
     """
-    t1, scalar = _time(t)
+    t1, scalar = as_times(t, nonnegative=True)
     p = spinup_parameters(inertia, torque, omega0)
     c = _canonical(t1, p, "first_order")
     T = _terms(c)
@@ -623,7 +612,7 @@ def first_order_simplified(
 
     Parameters and returns as :func:`first_order`; same ``ValueError`` cases.
     """
-    t1, scalar = _time(t)
+    t1, scalar = as_times(t, nonnegative=True)
     p = spinup_parameters(inertia, torque, omega0)
     c = _canonical(t1, p, "first_order_simplified")
     T = _terms(c)
@@ -683,7 +672,7 @@ def zero_order_error_bound(
         rad/s; ``inf`` where ``e^{L t}`` overflows (the bound is then useless,
         which is typical: it grows like ``exp(L t)``).
     """
-    t1, scalar = _time(t)
+    t1, scalar = as_times(t, nonnegative=True)
     p = spinup_parameters(inertia, torque, omega0)
     I, M, w0 = _as_inputs(inertia, torque, omega0)
     I1, I2, I3 = I
@@ -750,7 +739,7 @@ def first_order_error_estimate(
     estimate : ndarray, shape (N,) (or float)
         rad/s.
     """
-    t1, scalar = _time(t)
+    t1, scalar = as_times(t, nonnegative=True)
     p = spinup_parameters(inertia, torque, omega0)
     c = _canonical(t1, p, "first_order_error_estimate")
     T = _terms(c)
@@ -804,7 +793,7 @@ def validity_warnings(
     ValueError
         Where no formula is defined (see :func:`spinup_parameters`).
     """
-    t1, _ = _time(t)
+    t1, _ = as_times(t, nonnegative=True)
     p = spinup_parameters(inertia, torque, omega0)
     I, M, w0 = _as_inputs(inertia, torque, omega0)
     I1, I2, I3 = I

@@ -55,6 +55,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..special.chirp import _Fn, chirp_int_j0_array, j0_array, n_integral_array
 from ..special.fresnel import fresnel_e, fresnel_e_boersma
+from ._common import as_times
 from .spinup import zero_order, zero_order_batch
 
 __all__ = [
@@ -117,17 +118,6 @@ def _params(inertia, torque, omega0) -> _Params:
     F = lam * (Mx / Ix * sy + 1j * My / Iy * sx)
     tau0 = float(np.asarray(omega0, dtype=float).reshape(3)[2])
     return _Params(lam, rho, mu, kappa, k1, k2, sx, sy, F, tau0)
-
-
-def _times(t):
-    t = np.asarray(t, dtype=float)
-    scalar = t.ndim == 0
-    t = np.atleast_1d(t)
-    if t.ndim != 1:
-        raise ValueError("t must be a scalar or a 1-D array of times (s)")
-    if not np.all(np.isfinite(t)):
-        raise ValueError("t must be finite")
-    return t, scalar
 
 
 def _i0a(x, a, fresnel: str = "exact"):
@@ -340,7 +330,7 @@ def euler_angles(
     Exact solution of the small-angle model (Eqs. 3, 22); check the result
     with :func:`small_angle_warnings`.
     """
-    tt, scalar = _times(t)
+    tt, scalar = as_times(t)
     c = _core(tt, inertia, torque, omega0, euler0, fresnel)
     out = np.stack([c.phi.real, c.phi.imag, c.phiz], axis=-1)[0]
     return out[0] if scalar else out
@@ -392,7 +382,7 @@ def velocity(
     if mass is None or not float(mass) > 0:
         raise ValueError(f"mass must be positive, got {mass!r}")
     m = float(mass)
-    tt, scalar = _times(t)
+    tt, scalar = as_times(t)
     c = _core(tt, inertia, torque, omega0, euler0, fresnel)
     out = _velocity_arr(c, force, np.array([[m]]), euler0, v0, fresnel, vz)[0]
     return out[0] if scalar else out
@@ -558,7 +548,7 @@ def attitude_error_estimate(
     ndarray, shape (N,)
         ``|delta phi_z(t)|``, rad.
     """
-    tt, scalar = _times(t)
+    tt, scalar = as_times(t)
     if np.any(tt < 0):
         raise ValueError("attitude_error_estimate needs times t >= 0")
     _params(inertia, torque, omega0)  # raises ValueError on bad input

@@ -1,0 +1,23 @@
+"""Argument handling shared by the closed-form modules (numeric core: floats and arrays only)."""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+
+def as_times(t: ArrayLike, *, nonnegative: bool = False) -> tuple[NDArray[np.float64], bool]:
+    """Output times as a finite 1-D float array, and whether ``t`` was a scalar.
+
+    Raises ValueError for a >1-D array, non-finite times, or (``nonnegative``)
+    times before the initial state at ``t = 0``.
+    """
+    t_arr = np.asarray(t, dtype=float)
+    t1 = np.atleast_1d(t_arr)
+    if t1.ndim != 1:
+        raise ValueError(f"t must be a scalar or a 1-D array of times (s), got shape {t_arr.shape}")
+    if not np.all(np.isfinite(t1)):
+        raise ValueError("t must be finite")
+    if nonnegative and t1.size and t1.min() < 0:
+        raise ValueError(f"t must be >= 0 (initial state at t = 0), got min(t) = {t1.min():g} s")
+    return t1, t_arr.ndim == 0
