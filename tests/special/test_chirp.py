@@ -777,3 +777,27 @@ def test_chirp_int_j0_fast_mpmath(x):
         got = complex(chirp.chirp_int_j0(np.array([x]), lam, a, b)[0])
         ref = complex(_t_mp_direct(x, lam, a, b))
         _check(got, ref, 1.0, x**3 / 2)
+
+
+@pytest.mark.parametrize("beta", [15.9, 16.1, 63.9, 64.1, 127.9])
+@pytest.mark.parametrize("p", [3.17, -1.17, 1.25, -0.25, 40.0])
+def test_t_psi_rule_at_bucket_edges(beta, p):
+    """The psi rule of chirp_int_j0 (chirp._t_psi) at the edges of its node buckets and of its
+    margin min(|p|, |p - 1|) >= 0.25, against the same integral in mpmath:
+    D = (1/(c p)) int_0^{pi/2} e^{i beta cos^2 psi} atan(c tan psi) sin psi dpsi, c = sqrt((p - 1)/p).
+    (That this D is the one of Eq. 84's double integral is checked by test_chirp_int_j0_fast_mpmath.)
+    Tolerance: 4e-15 (1 + beta) relative, the phase rounding of beta cos^2 psi."""
+    mp.mp.dps = 30
+    b, lam = 1.0, 0.75
+    X = np.array([beta / b])
+    x = np.sqrt(2.0 * X)
+    pp = np.array([p])
+    n = int(chirp._psi_nodes(np.array([beta]))[0])
+    got = complex(chirp._t_psi(x, X, np.array([lam]), np.array([b]), pp, n)[0])
+    c = mp.sqrt(mp.mpf(p - 1) / p)
+    R = mp.quad(lambda s: mp.expj(beta * mp.cos(s) ** 2) * mp.atan(c * mp.tan(s)) * mp.sin(s),
+                mp.linspace(0, mp.pi / 2, 2 + int(beta // 4)))
+    F0 = _I0m(1, 2 * lam * mp.mpf(X[0]))
+    Ep = complex(chirp._e_p(pp)[0])
+    ref = complex(mp.mpf(x[0]) / (1j * b) * (R / (c * p) - F0 * Ep))
+    assert abs(got - ref) <= EPS * (1.0 + beta) * abs(ref), (got, ref, abs(got - ref) / abs(ref))

@@ -44,9 +44,12 @@ amplifies errors by ``(n-1)/(|rho| x^2)`` per step (unstable for small
 * ``int_0^x J_0`` needs ``int_0^x u e^{i mu u^2/2} I_0(u; rho) du``, which is
   closed form by parts (:func:`n_integral_array`).
 * ``chirp_int_j0`` (:func:`chirp_int_j0_array`) with ``mu - rho = lam`` (the
-  case of Eq. 84) by the same steepest descent applied to
-  ``int_0^1 F_0(-beta (1 - s^2))/(p - s^2) ds`` (Faddeeva and erfc on the
-  paths); other parameters by the growing quadrature.
+  case of Eq. 84) reduces to ``int_0^1 F_0(-beta (1 - s^2))/(p - s^2) ds``;
+  for ``beta <= 128`` that double integral is rewritten as the single smooth
+  integral ``int_0^{pi/2} e^{i beta cos^2 psi} atan(c tan psi) sin psi dpsi``
+  (:func:`_t_psi`, 32-96 Gauss-Legendre nodes, real weights), above by the
+  steepest descent (Faddeeva and erfc on the paths, :func:`_t_sd`); other
+  parameters by the growing quadrature.
 * Measured against mpmath (30 digits, tests): <= 2e-15 relative for
   ``J_0`` at ``beta = 1e2 .. 1e8`` with exact (dyadic) inputs.
 * ``I_dn`` rotates the contour of ``int_{w0}^inf e^{iw} w^{-(n+1)/2} dw``
@@ -703,12 +706,54 @@ def _t_sd(x, X, lam, b, p):
     return x / (1j * b) * (D - _Fn(lam * X, 0) * _e_p(p))
 
 
-def _t_gl(x, X, lam, b, p):
-    """Canonical form of :func:`_t_sd` by a fixed 32-point rule in s (small beta)."""
-    s_, w_ = _gl01(32)
-    beta = (b * X)[:, None]
-    f = (_Fn(-beta * (1.0 - s_ * s_), 0) - _Fn(lam * X, 0)[:, None]) / (p[:, None] - s_ * s_)
-    return x / (1j * b) * (f @ w_)
+@lru_cache(maxsize=8)
+def _gl_psi(n: int) -> tuple[NDArray, NDArray, NDArray, NDArray]:
+    """Gauss-Legendre on psi in [0, pi/2]: nodes' ``sin psi``, ``cos psi``, ``cos^2 psi`` and weights.
+
+    ``scipy.special.roots_legendre`` (accurate to rounding for the n <= 96 used);
+    ``cos^2 psi = (1 - sin(pi t/2))/2`` with ``psi = pi (t + 1)/4`` avoids forming psi near pi/2.
+    """
+    from scipy.special import roots_legendre
+
+    t, w = roots_legendre(n)
+    sin_psi = np.sin(0.25 * np.pi * (t + 1.0))
+    cos_psi = np.cos(0.25 * np.pi * (t + 1.0))
+    cos2 = 0.5 * (1.0 - np.sin(0.5 * np.pi * t))
+    return sin_psi, cos_psi, cos2, 0.25 * np.pi * w
+
+
+#: Largest beta = b x^2/2 for which :func:`_t_psi` is used (96 nodes; above, steepest descent).
+_BETA_PSI = 128.0
+
+
+def _psi_nodes(beta: NDArray) -> NDArray:
+    """Nodes of :func:`_t_psi` for each beta: 32 to 16, 64 to 64, 96 to 128 (measured 2e-14 relative)."""
+    return np.where(beta <= 16.0, 32, np.where(beta <= 64.0, 64, 96))
+
+
+def _t_psi(x, X, lam, b, p, n: int):
+    """Canonical form of :func:`_t_sd` (b > 0, a - b = lam, p outside [0, 1]) as one chirp integral.
+
+    Derived here: in ``D = int_0^1 F_0(-beta (1 - s^2))/(p - s^2) ds`` put
+    ``u = t sqrt(1 - s^2)`` in ``F_0``; ``D`` becomes an integral over the quarter disc
+    ``s^2 + u^2 <= 1`` of ``e^{i beta u^2}/((p - s^2) sqrt(1 - s^2))``, and the s-integral is
+    elementary (``s = sin phi``, ``int dphi/(p - sin^2 phi) = atan(c tan phi)/(c p)``,
+    ``c = sqrt((p - 1)/p)``, real for p outside [0, 1]). With ``u = cos psi``:
+    ``D = (1/(c p)) int_0^{pi/2} e^{i beta cos^2 psi} atan(c tan psi) sin psi dpsi``,
+    a smooth integrand (no pole, no square-root end point), integrated by n-point
+    Gauss-Legendre in psi (the weights ``atan(c tan psi) sin psi`` are real). The
+    phase rounding ``beta eps`` sets the accuracy: measured against mpmath <= 2e-14
+    relative for beta <= 64 and 3e-14 at 128 with ``min(|p|, |p - 1|) >= 0.25``.
+    """
+    sin_psi, cos_psi, cos2, w = _gl_psi(n)
+    c = np.sqrt((p - 1.0) / p)
+    beta = b * X
+    # atan(c tan psi) = atan2(c sin psi, cos psi), also at psi -> pi/2
+    W = w * np.arctan2(c[:, None] * sin_psi, cos_psi) * sin_psi
+    ph = beta[:, None] * cos2
+    R = (np.cos(ph) * W).sum(axis=1) + 1j * (np.sin(ph) * W).sum(axis=1)
+    D = R / (c * p)
+    return x / (1j * b) * (D - _Fn(lam * X, 0) * _e_p(p))
 
 
 def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLike) -> NDArray[np.complex128]:
@@ -716,8 +761,9 @@ def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLi
 
     Fixed cost per point where ``mu - rho = lam`` (to rounding; both uses in
     Beck & Longuski Eq. 84 have it: ``mu - rho = kappa + rho = lambda``) and
-    ``p = mu/rho`` is outside ``[0, 1]`` with margin: a fixed 32-point rule for
-    ``|rho| x^2/2 <= 16``, else :func:`_t_sd` (32 Faddeeva and 32 erfc values).
+    ``p = mu/rho`` is outside ``[0, 1]`` with margin: :func:`_t_psi` (32, 64 or 96
+    cosines and sines) for ``|rho| x^2/2 <= 128``, else :func:`_t_sd` (32 Faddeeva
+    and 32 erfc values).
     Other parameters use the growing quadrature.
     """
     x, l, a, b = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, lam, mu, rho)))
@@ -733,10 +779,13 @@ def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLi
     matched = np.abs(l - a + b) <= 8 * np.finfo(float).eps * (np.abs(l) + np.abs(a) + np.abs(b))
     beta = b * X
     ok = matched & (b > 0) & ((p > 1) | (p < 0))
-    gl = ok & (beta <= _BETA_GL) & (np.minimum(np.abs(p), np.abs(p - 1.0)) >= 0.25)
-    sd = ok & (beta > _BETA_GL) & (beta * np.minimum(np.abs(p), np.abs(p - 1.0)) >= _POLE_MARGIN)
+    gl = ok & (beta <= _BETA_PSI) & (np.minimum(np.abs(p), np.abs(p - 1.0)) >= 0.25)
+    sd = ok & ~gl & (beta > _BETA_GL) & (beta * np.minimum(np.abs(p), np.abs(p - 1.0)) >= _POLE_MARGIN)
     if np.any(gl):
-        out[gl] = _t_gl(x[gl], X[gl], l[gl], b[gl], p[gl])
+        nodes = _psi_nodes(beta)
+        for n in np.unique(nodes[gl]):
+            m = gl & (nodes == n)
+            out[m] = _t_psi(x[m], X[m], l[m], b[m], p[m], int(n))
     if np.any(sd):
         out[sd] = _t_sd(x[sd], X[sd], l[sd], b[sd], p[sd])
     slow = ~(gl | sd)
