@@ -418,10 +418,12 @@ def _j0_gl(X: NDArray, a: NDArray, b: NDArray, n: int = 32) -> NDArray[np.comple
     (measured), and n points up to about ``beta = n``.
     """
     s, w = _gl01(n)
-    th = X[..., None] * (a[..., None] - b[..., None] * s * s)
-    # [e^{i th} - 1]/(i c) = X e^{i th/2} sinc(th/(2 pi)), regular at c = 0
-    f = X[..., None] * np.exp(0.5j * th) * np.sinc(th / (2.0 * np.pi))
-    return f @ w
+    h = (0.5 * X)[..., None] * (a[..., None] - b[..., None] * s * s)  # half the phase
+    # [e^{2ih} - 1]/(i c) = X e^{ih} sin(h)/h, regular at c = 0 (sin h / h -> 1)
+    sn = np.sin(h)
+    nz = h != 0.0
+    q = np.where(nz, sn / np.where(nz, h, 1.0), 1.0) * w
+    return X * ((np.cos(h) * q).sum(axis=-1) + 1j * (sn * q).sum(axis=-1))
 
 
 #: Largest beta for which the bucketed fixed Gauss-Legendre rule is used when
