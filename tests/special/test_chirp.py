@@ -779,7 +779,7 @@ def test_chirp_int_j0_fast_mpmath(x):
         _check(got, ref, 1.0, x**3 / 2)
 
 
-@pytest.mark.parametrize("beta", [15.9, 16.1, 63.9, 64.1, 127.9])
+@pytest.mark.parametrize("beta", [0.3, 11.9, 12.1, 27.9, 59.9, 75.9, 91.9, 123.9, 127.9])
 @pytest.mark.parametrize("p", [3.17, -1.17, 1.25, -0.25, 40.0])
 def test_t_psi_rule_at_bucket_edges(beta, p):
     """The psi rule of chirp_int_j0 (chirp._t_psi) at the edges of its node buckets and of its

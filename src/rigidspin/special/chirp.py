@@ -47,7 +47,7 @@ amplifies errors by ``(n-1)/(|rho| x^2)`` per step (unstable for small
   case of Eq. 84) reduces to ``int_0^1 F_0(-beta (1 - s^2))/(p - s^2) ds``;
   for ``beta <= 128`` that double integral is rewritten as the single smooth
   integral ``int_0^{pi/2} e^{i beta cos^2 psi} atan(c tan psi) sin psi dpsi``
-  (:func:`_t_psi`, 32-96 Gauss-Legendre nodes, real weights), above by the
+  (:func:`_t_psi`, 32-96 Gauss-Legendre nodes by beta, real weights), above by the
   steepest descent (Faddeeva and erfc on the paths, :func:`_t_sd`); other
   parameters by the growing quadrature.
 * Measured against mpmath (30 digits, tests): <= 2e-15 relative for
@@ -729,8 +729,12 @@ _BETA_PSI = 128.0
 
 
 def _psi_nodes(beta: NDArray) -> NDArray:
-    """Nodes of :func:`_t_psi` for each beta: 32 to 16, 64 to 64, 96 to 128 (measured 2e-14 relative)."""
-    return np.where(beta <= 16.0, 32, np.where(beta <= 64.0, 64, 96))
+    """Nodes of :func:`_t_psi` for each beta: ``8 ceil((beta/2 + 26)/8)`` (32 to 96 for beta <= 128).
+
+    Measured against mpmath for ``min(|p|, |p - 1|) >= 0.25``: the fewest nodes reaching
+    ``4e-15 (1 + beta)`` relative are about ``beta/2 + 24`` (20 at beta = 4, 88 at 128).
+    """
+    return (8 * np.ceil((0.5 * np.asarray(beta) + 26.0) / 8.0)).astype(np.int64)
 
 
 def _t_psi(x, X, lam, b, p, n: int):
@@ -743,19 +747,40 @@ def _t_psi(x, X, lam, b, p, n: int):
     ``c = sqrt((p - 1)/p)``, real for p outside [0, 1]). With ``u = cos psi``:
     ``D = (1/(c p)) int_0^{pi/2} e^{i beta cos^2 psi} atan(c tan psi) sin psi dpsi``,
     a smooth integrand (no pole, no square-root end point), integrated by n-point
-    Gauss-Legendre in psi (the weights ``atan(c tan psi) sin psi`` are real). The
-    phase rounding ``beta eps`` sets the accuracy: measured against mpmath <= 2e-14
-    relative for beta <= 64 and 3e-14 at 128 with ``min(|p|, |p - 1|) >= 0.25``.
+    Gauss-Legendre in psi (n from :func:`_psi_nodes`) (the weights ``atan(c tan psi) sin psi`` are real). The
+    phase rounding ``beta eps`` sets the accuracy: measured against mpmath within
+    ``4e-15 (1 + beta)`` relative for beta <= 128 with ``min(|p|, |p - 1|) >= 0.25``.
     """
     sin_psi, cos_psi, cos2, w = _gl_psi(n)
     c = np.sqrt((p - 1.0) / p)
     beta = b * X
     # atan(c tan psi) = atan2(c sin psi, cos psi), also at psi -> pi/2
     W = w * np.arctan2(c[:, None] * sin_psi, cos_psi) * sin_psi
-    ph = beta[:, None] * cos2
-    R = (np.cos(ph) * W).sum(axis=1) + 1j * (np.sin(ph) * W).sum(axis=1)
-    D = R / (c * p)
-    return x / (1j * b) * (D - _Fn(lam * X, 0) * _e_p(p))
+    # At beta = 0 the same derivation gives E(p) = (1/(c p)) int atan(c tan psi) sin psi dpsi,
+    # so D - F_0 E(p) = (1/(c p)) int (e^{i beta cos^2 psi} - 1) ... - (F_0 - 1) E(p): both
+    # differences are formed without cancellation (half angles; series of F_0 - 1), which
+    # keeps the relative accuracy as beta -> 0.
+    hh = (0.5 * beta)[:, None] * cos2
+    sh, ch = np.sin(hh), np.cos(hh)
+    # e^{2ih} - 1 = -2 sin^2 h + 2i sin h cos h
+    R1 = -2.0 * (sh * sh * W).sum(axis=1) + 2j * (sh * ch * W).sum(axis=1)
+    return x / (1j * b) * (R1 / (c * p) - _f0_minus_one(lam * X) * _e_p(p))
+
+
+def _f0_minus_one(z: NDArray) -> NDArray[np.complex128]:
+    """``F_0(z) - 1 = int_0^1 (e^{-i z t^2} - 1) dt``: series ``sum_{k>=1} (-iz)^k/(k! (2k+1))`` for |z| <= 1."""
+    z = np.asarray(z, dtype=float)
+    small = np.abs(z) <= 1.0
+    out = _Fn(np.where(small, 2.0, z), 0) - 1.0
+    if np.any(small):
+        iz = -1j * z[small]
+        term = iz
+        acc = term / 3.0
+        for k in range(2, 30):
+            term = term * iz / k
+            acc = acc + term / (2 * k + 1)
+        out[small] = acc
+    return out
 
 
 def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLike) -> NDArray[np.complex128]:
@@ -763,7 +788,7 @@ def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLi
 
     Fixed cost per point where ``mu - rho = lam`` (to rounding; both uses in
     Beck & Longuski Eq. 84 have it: ``mu - rho = kappa + rho = lambda``) and
-    ``p = mu/rho`` is outside ``[0, 1]`` with margin: :func:`_t_psi` (32, 64 or 96
+    ``p = mu/rho`` is outside ``[0, 1]`` with margin: :func:`_t_psi` (32 to 96
     cosines and sines) for ``|rho| x^2/2 <= 128``, else :func:`_t_sd` (32 Faddeeva
     and 32 erfc values).
     Other parameters use the growing quadrature.
