@@ -779,7 +779,7 @@ def test_chirp_int_j0_fast_mpmath(x):
         _check(got, ref, 1.0, x**3 / 2)
 
 
-@pytest.mark.parametrize("beta", [0.3, 11.9, 12.1, 27.9, 59.9, 75.9, 91.9, 123.9, 127.9])
+@pytest.mark.parametrize("beta", [0.3, 7.9, 11.9, 12.1, 27.9, 43.9, 59.9, 63.9])
 @pytest.mark.parametrize("p", [3.17, -1.17, 1.25, -0.25, 40.0])
 def test_t_psi_rule_at_bucket_edges(beta, p):
     """The psi rule of chirp_int_j0 (chirp._t_psi) at the edges of its node buckets and of its
@@ -801,3 +801,23 @@ def test_t_psi_rule_at_bucket_edges(beta, p):
     Ep = complex(chirp._e_p(pp)[0])
     ref = complex(mp.mpf(x[0]) / (1j * b) * (R / (c * p) - F0 * Ep))
     assert abs(got - ref) <= EPS * (1.0 + beta) * abs(ref), (got, ref, abs(got - ref) / abs(ref))
+
+
+@pytest.mark.parametrize("beta, p", [(8.5, 3.17), (16.5, -1.17), (32.0, 1.25), (32.0, -0.25), (16.5, 1.5),
+                                     (160.0, 1.05), (160.0, -0.05), (64.0, 40.0), (500.0, -3.0)])
+def test_t_sd_against_psi_integral(beta, p):
+    """Steepest descent of chirp_int_j0 (chirp._t_sd) against the psi integral in mpmath, from well inside
+    down to the pole margin beta min(|p|, |p - 1|) = 8 and across its 12/20-node switch; 4e-15 relative."""
+    mp.mp.dps = 30
+    b, lam = 1.0, 0.75
+    X = np.array([beta / b])
+    x = np.sqrt(2.0 * X)
+    pp = np.array([p])
+    got = complex(chirp._t_sd(x, X, np.array([lam]), np.array([b]), pp)[0])
+    c = mp.sqrt(mp.mpf(p - 1) / p)
+    R = mp.quad(lambda s: mp.expj(beta * mp.cos(s) ** 2) * mp.atan(c * mp.tan(s)) * mp.sin(s),
+                mp.linspace(0, mp.pi / 2, 2 + int(beta // 4)))
+    F0 = _I0m(1, 2 * lam * mp.mpf(X[0]))
+    Ep = complex(chirp._e_p(pp)[0])
+    ref = complex(mp.mpf(x[0]) / (1j * b) * (R / (c * p) - F0 * Ep))
+    assert abs(got - ref) <= EPS * abs(ref), (got, ref, abs(got - ref) / abs(ref))

@@ -44,12 +44,14 @@ amplifies errors by ``(n-1)/(|rho| x^2)`` per step (unstable for small
 * ``int_0^x J_0`` needs ``int_0^x u e^{i mu u^2/2} I_0(u; rho) du``, which is
   closed form by parts (:func:`n_integral_array`).
 * ``chirp_int_j0`` (:func:`chirp_int_j0_array`) with ``mu - rho = lam`` (the
-  case of Eq. 84) reduces to ``int_0^1 F_0(-beta (1 - s^2))/(p - s^2) ds``;
-  for ``beta <= 128`` that double integral is rewritten as the single smooth
-  integral ``int_0^{pi/2} e^{i beta cos^2 psi} atan(c tan psi) sin psi dpsi``
-  (:func:`_t_psi`, 32-96 Gauss-Legendre nodes by beta, real weights), above by the
-  steepest descent (Faddeeva and erfc on the paths, :func:`_t_sd`); other
-  parameters by the growing quadrature.
+  case of Eq. 84) reduces to ``int_0^1 F_0(-beta (1 - s^2))/(p - s^2) ds``,
+  and that double integral to the single one
+  ``int_0^1 e^{i beta u^2} atan(c sqrt(1 - u^2)/u) du`` (the s-integral over the
+  quarter disc is elementary). For ``beta > 8`` it is taken by steepest descent
+  with elementary integrands (12-20 Gauss-Laguerre nodes per path,
+  :func:`_t_sd`); below, or with the pole near the paths, as
+  ``int_0^{pi/2} e^{i beta cos^2 psi} atan(c tan psi) sin psi dpsi`` by
+  Gauss-Legendre (:func:`_t_psi`); other parameters by the growing quadrature.
 * Measured against mpmath (30 digits, tests): <= 2e-15 relative for
   ``J_0`` at ``beta = 1e2 .. 1e8`` with exact (dyadic) inputs.
 * ``I_dn`` rotates the contour of ``int_{w0}^inf e^{iw} w^{-(n+1)/2} dw``
@@ -68,7 +70,6 @@ from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.special import erfc as _sp_erfc
 from scipy.special import roots_laguerre as _sp_roots_laguerre
 from scipy.special import wofz as _sp_wofz
 
@@ -335,15 +336,6 @@ _BETA_GL = 16.0
 #: The steepest-descent rules need the pole s^2 = p of 1/(a - b s^2) away from
 #: the paths: beta * min(|p|, |p - 1|) >= this (measured: 1e-15 at 8, 1e-11 at 1.7).
 _POLE_MARGIN = 8.0
-_V_MAX = 6.2  # exp(-6.2^2) = 2e-17: truncation of the Gaussian-weighted path integrals
-_SD_NODES = 32
-
-
-@lru_cache(maxsize=4)
-def _glv(n: int) -> tuple[NDArray, NDArray]:
-    """Gauss-Legendre nodes and weights on [0, _V_MAX]."""
-    t, w = np.polynomial.legendre.leggauss(n)
-    return 0.5 * _V_MAX * (t + 1.0), 0.5 * _V_MAX * w
 
 
 def _e_p(p: NDArray) -> NDArray[np.float64]:
@@ -369,13 +361,6 @@ def _wofz(z):
 def _lag(n: int) -> tuple[NDArray, NDArray]:
     """Gauss-Laguerre nodes and weights (weight e^{-z} on [0, inf))."""
     return _sp_roots_laguerre(n)
-
-
-@lru_cache(maxsize=4)
-def _herm_half(n: int) -> tuple[NDArray, NDArray]:
-    """The n positive nodes of 2n-point Gauss-Hermite: int_0^inf e^{-v^2} f(v^2) dv = sum w f(v^2)."""
-    z, w = np.polynomial.hermite.hermgauss(2 * n)
-    return z[n:].copy(), w[n:].copy()
 
 
 def _two_tier(far: NDArray, n_far: int, n_near: int, fun, out: NDArray) -> None:
@@ -668,44 +653,58 @@ def _chirp_int_j0_loop(x, lam, mu, rho):
     return _s_quadrature(x, max(abs(rho), 1e-300), f)
 
 
-def _kfun(zeta):
-    """``K = int_1^inf exp(-zeta (t^2 - 1)) dt = sqrt(pi/zeta) w(i sqrt(zeta)) / 2``, Re zeta >= 0."""
-    r = np.sqrt(zeta)
-    return 0.5 * np.sqrt(np.pi) / r * _wofz(1j * r)
+@lru_cache(maxsize=8)
+def _lag_gen(n: int, alpha: float) -> tuple[NDArray, NDArray]:
+    """Generalised Gauss-Laguerre nodes and weights (weight z^alpha e^{-z} on [0, inf))."""
+    from scipy.special import roots_genlaguerre
+
+    return roots_genlaguerre(n, alpha)
 
 
 def _t_sd(x, X, lam, b, p):
     """Canonical (``b > 0``, ``a - b = lam``, p = a/b outside [0, 1]) steepest-descent form.
 
-    With ``c = a - b s^2``, ``lam - c = -b (1 - s^2)`` and
-    ``T = (x/(i b)) [D - F_0(lam X) E(p)]``,
-    ``D = int_0^1 F_0(-beta (1 - s^2)) / (p - s^2) ds``, ``beta = b X``,
-    ``F_0(z) = int_0^1 e^{-i z t^2} dt``. Split
-    ``F_0(-z) = sqrt(pi/(4z)) e^{i pi/4} - e^{iz} K(-i z)``: the first part
-    integrates to ``G(p)``; the second is deformed like :func:`_q_sd` (ray
-    ``s = e^{-i pi/4} v/sqrt(beta)``; path ``s^2 = 1 - i v^2/beta``, where
-    ``e^{-v^2} K = sqrt(pi) erfc(v)/(2 v)``).
+    ``T = (x/(i b)) [D - F_0(lam X) E(p)]``, ``D = int_0^1 F_0(-beta (1 - s^2))/(p - s^2) ds``
+    ``= (1/(c p)) R``, ``R = int_0^1 e^{i beta u^2} A(u) du``, ``A(u) = atan(c sqrt(1 - u^2)/u)``,
+    ``c = sqrt((p - 1)/p)`` (the quarter-disc reduction of :func:`_t_psi` with ``u = cos psi``).
+    Derived here: with ``A = pi/2 - B``, ``B = atan(zeta)``, ``zeta = u/(c sqrt(1 - u^2))``
+    (analytic between [0, 1] and the paths below), deform [0, 1] into the ray
+    ``u = e^{i pi/4} r`` minus the path ``u^2 = 1 + i y``; on the path ``B = pi/2 - atan(1/zeta)``
+    and the Fresnel parts cancel, leaving
+    ``R = (pi/4) e^{i pi/4} sqrt(pi/beta) - RAY - PATH``,
+    ``RAY = (i/(2c)) int_0^inf e^{-beta v} S(zeta^2)/sqrt(1 - i v) dv``,
+    ``zeta = e^{i pi/4} sqrt(v)/(c sqrt(1 - i v))``,
+    ``PATH = (i/2) e^{i beta} c e^{-i pi/4} int_0^inf e^{-beta y} y^{1/2} S(w^2)/(1 + i y) dy``,
+    ``w = c e^{-i pi/4} sqrt(y)/sqrt(1 + i y)``, ``S(q) = atan(sqrt q)/sqrt q``;
+    Gauss-Laguerre (alpha = 0 and 1/2) with 12 nodes where
+    ``beta min(1, |p|, |p - 1|) >= 16`` (the nearest singularities are at distance
+    1, |p - 1| and |p| from the real v, y axes), else 20. Elementary integrands, no
+    oscillation: measured against mpmath <= 5e-16 relative for beta >= 16 and down to
+    ``beta min(|p|, |p - 1|) = 8``, and at beta = 1e4, 1e5 (tests).
     """
-    erfc = _sp_erfc
     beta = b * X
-    v, w = _glv(_SD_NODES)
-    vb = v * v / beta[:, None]
-    pc = p[:, None]
-    sA = np.empty(beta.shape, dtype=complex)
-
-    def leg_a(m, n):
-        # int_0^inf e^{-v^2} K(v^2 - i beta) / (p + i v^2/beta) dv by half-range Gauss-Hermite
-        # (even integrand in v); 12 nodes where beta |p| >= 30, else 20 (measured 2e-15)
-        vv, ww = _herm_half(n)
-        v2 = vv * vv
-        return (_kfun(v2 - 1j * beta[m, None]) / (p[m, None] + 1j * v2 / beta[m, None])) @ ww
-
-    _two_tier(beta * np.abs(p) >= 30.0, 12, 20, leg_a, sA)
-    RA = np.exp(1j * beta) * np.exp(-0.25j * np.pi) / np.sqrt(beta) * sA
-    gB = erfc(v) / (np.sqrt(1.0 - 1j * vb) * (pc - 1.0 + 1j * vb))
-    RB = (-0.5j * np.sqrt(np.pi) / beta) * (gB @ w)
-    D = np.sqrt(np.pi / (4.0 * beta)) * np.exp(0.25j * np.pi) * _g_p(p) - (RA - RB)
-    return x / (1j * b) * (D - _Fn(lam * X, 0) * _e_p(p))
+    c = np.sqrt((p - 1.0) / p)
+    e4 = np.exp(0.25j * np.pi)
+    ray = np.empty(beta.shape, dtype=complex)
+    path = np.empty(beta.shape, dtype=complex)
+    d = np.minimum(1.0, np.minimum(np.abs(p), np.abs(p - 1.0)))
+    for m, n in ((beta * d >= 16.0, 12), (beta * d < 16.0, 20)):
+        if not np.any(m):
+            continue
+        bm, cm = beta[m, None], c[m, None]
+        z, w = _lag(n)
+        v = z / bm
+        s1 = np.sqrt(1.0 - 1j * v)
+        zeta = e4 * np.sqrt(v) / (cm * s1)
+        ray[m] = (0.5j / c[m]) * ((np.arctan(zeta) / zeta / s1) @ w) / beta[m]
+        z2, w2 = _lag_gen(n, 0.5)
+        y = z2 / bm
+        s2 = np.sqrt(1.0 + 1j * y)
+        wv = cm * np.conj(e4) * np.sqrt(y) / s2
+        path[m] = ((np.arctan(wv) / wv / (1.0 + 1j * y)) @ w2) * beta[m] ** -1.5
+    path *= 0.5j * np.exp(1j * beta) * c * np.conj(e4)
+    R = 0.25 * np.pi * e4 * np.sqrt(np.pi / beta) - ray - path
+    return x / (1j * b) * (R / (c * p) - _Fn(lam * X, 0) * _e_p(p))
 
 
 @lru_cache(maxsize=8)
@@ -724,12 +723,14 @@ def _gl_psi(n: int) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     return sin_psi, cos_psi, cos2, 0.25 * np.pi * w
 
 
-#: Largest beta = b x^2/2 for which :func:`_t_psi` is used (96 nodes; above, steepest descent).
-_BETA_PSI = 128.0
+#: beta = b x^2/2 above which chirp_int_j0 takes the steepest descent (:func:`_t_sd`);
+#: below it (or with the pole near the paths), the psi rule (:func:`_t_psi`) up to _BETA_PSI.
+_BETA_SD_T = 8.0
+_BETA_PSI = 64.0
 
 
 def _psi_nodes(beta: NDArray) -> NDArray:
-    """Nodes of :func:`_t_psi` for each beta: ``8 ceil((beta/2 + 26)/8)`` (32 to 96 for beta <= 128).
+    """Nodes of :func:`_t_psi` for each beta: ``8 ceil((beta/2 + 26)/8)`` (32 to 64 for beta <= 64).
 
     Measured against mpmath for ``min(|p|, |p - 1|) >= 0.25``: the fewest nodes reaching
     ``4e-15 (1 + beta)`` relative are about ``beta/2 + 24`` (20 at beta = 4, 88 at 128).
@@ -749,7 +750,9 @@ def _t_psi(x, X, lam, b, p, n: int):
     a smooth integrand (no pole, no square-root end point), integrated by n-point
     Gauss-Legendre in psi (n from :func:`_psi_nodes`) (the weights ``atan(c tan psi) sin psi`` are real). The
     phase rounding ``beta eps`` sets the accuracy: measured against mpmath within
-    ``4e-15 (1 + beta)`` relative for beta <= 128 with ``min(|p|, |p - 1|) >= 0.25``.
+    ``4e-15 (1 + beta)`` relative for beta <= 128 with ``min(|p|, |p - 1|) >= 0.25``
+    (about 2e-14 at beta = 64, against 5e-16 for :func:`_t_sd`, which is preferred
+    wherever it applies).
     """
     sin_psi, cos_psi, cos2, w = _gl_psi(n)
     c = np.sqrt((p - 1.0) / p)
@@ -788,10 +791,10 @@ def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLi
 
     Fixed cost per point where ``mu - rho = lam`` (to rounding; both uses in
     Beck & Longuski Eq. 84 have it: ``mu - rho = kappa + rho = lambda``) and
-    ``p = mu/rho`` is outside ``[0, 1]`` with margin: :func:`_t_psi` (32 to 96
-    cosines and sines) for ``|rho| x^2/2 <= 128``, else :func:`_t_sd` (32 Faddeeva
-    and 32 erfc values).
-    Other parameters use the growing quadrature.
+    ``p = mu/rho`` is outside ``[0, 1]``: :func:`_t_sd` (12-20 nodes on each of two
+    paths) for ``|rho| x^2/2 > 8`` with the pole margin ``beta min(|p|, |p - 1|) >= 8``,
+    else :func:`_t_psi` (32 to 64 cosines and sines) for ``beta <= 64`` and
+    ``min(|p|, |p - 1|) >= 0.25``. Other parameters use the growing quadrature.
     """
     x, l, a, b = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, lam, mu, rho)))
     shape = x.shape
@@ -806,8 +809,8 @@ def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLi
     matched = np.abs(l - a + b) <= 8 * np.finfo(float).eps * (np.abs(l) + np.abs(a) + np.abs(b))
     beta = b * X
     ok = matched & (b > 0) & ((p > 1) | (p < 0))
-    gl = ok & (beta <= _BETA_PSI) & (np.minimum(np.abs(p), np.abs(p - 1.0)) >= 0.25)
-    sd = ok & ~gl & (beta > _BETA_GL) & (beta * np.minimum(np.abs(p), np.abs(p - 1.0)) >= _POLE_MARGIN)
+    sd = ok & (beta > _BETA_SD_T) & (beta * np.minimum(np.abs(p), np.abs(p - 1.0)) >= _POLE_MARGIN)
+    gl = ok & ~sd & (beta <= _BETA_PSI) & (np.minimum(np.abs(p), np.abs(p - 1.0)) >= 0.25)
     if np.any(gl):
         nodes = _psi_nodes(beta)
         for n in np.unique(nodes[gl]):
