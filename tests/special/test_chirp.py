@@ -804,10 +804,11 @@ def test_t_psi_rule_at_bucket_edges(beta, p):
 
 
 @pytest.mark.parametrize("beta, p", [(8.5, 3.17), (16.5, -1.17), (32.0, 1.25), (32.0, -0.25), (16.5, 1.5),
-                                     (160.0, 1.05), (160.0, -0.05), (64.0, 40.0), (500.0, -3.0)])
+                                     (160.0, 1.05), (160.0, -0.05), (64.0, 40.0), (500.0, -3.0),
+                                     (40.0, 3.17), (39.9, -1.17), (160.0, 1.25), (800.0, -0.05)])
 def test_t_sd_against_psi_integral(beta, p):
     """Steepest descent of chirp_int_j0 (chirp._t_sd) against the psi integral in mpmath, from well inside
-    down to the pole margin beta min(|p|, |p - 1|) = 8 and across its 12/20-node switch; 4e-15 relative."""
+    down to the pole margin beta min(|p|, |p - 1|) = 8 and across its 6/12/20-node switches; 4e-15 relative."""
     mp.mp.dps = 30
     b, lam = 1.0, 0.75
     X = np.array([beta / b])
@@ -821,3 +822,13 @@ def test_t_sd_against_psi_integral(beta, p):
     Ep = complex(chirp._e_p(pp)[0])
     ref = complex(mp.mpf(x[0]) / (1j * b) * (R / (c * p) - F0 * Ep))
     assert abs(got - ref) <= EPS * abs(ref), (got, ref, abs(got - ref) / abs(ref))
+
+
+@pytest.mark.parametrize("beta, p", [(40.5, 3.17), (40.5, -1.17), (162.0, 1.25), (41.0, 40.0), (32.0, -0.25)])
+def test_q_sd_at_node_switch(beta, p):
+    """Q(beta, p) = int_0^1 e^{-i beta s^2}/(p - s^2) ds (the J_0 kernel) just past the switch to 8
+    Gauss-Laguerre nodes (beta min(1, |p - 1|) = 40) and on the 12-node side, against mpmath; 5e-15."""
+    mp.mp.dps = 30
+    ref = complex(mp.quad(lambda s: mp.expj(-beta * s * s) / (p - s * s), mp.linspace(0, 1, 2 + int(beta // 3))))
+    got = complex(chirp._q_sd(np.array([beta]), np.array([p]))[0])
+    assert abs(got - ref) <= 5e-15 * abs(ref), (got, ref, abs(got - ref) / abs(ref))

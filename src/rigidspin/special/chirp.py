@@ -363,13 +363,6 @@ def _lag(n: int) -> tuple[NDArray, NDArray]:
     return _sp_roots_laguerre(n)
 
 
-def _two_tier(far: NDArray, n_far: int, n_near: int, fun, out: NDArray) -> None:
-    """Evaluate ``fun(mask, n)`` with the smaller rule where ``far``, the larger elsewhere."""
-    for m, n in ((far, n_far), (~far, n_near)):
-        if np.any(m):
-            out[m] = fun(m, n)
-
-
 def _q_sd(beta: NDArray, p: NDArray) -> NDArray[np.complex128]:
     """``Q(beta, p) = int_0^1 exp(-i beta s^2) / (p - s^2) ds`` by steepest descent, beta > 0.
 
@@ -378,8 +371,10 @@ def _q_sd(beta: NDArray, p: NDArray) -> NDArray[np.complex128]:
     between them for real p outside [0, 1]. Leg A in closed form,
     ``int_0^inf e^{-beta r^2}/(r^2 + q^2) dr = pi/(2q) w(i q sqrt(beta))``,
     ``q^2 = -i p`` (w: Faddeeva function); leg B by Gauss-Laguerre in
-    ``z = beta y`` (12 nodes where the pole ``y = i (p - 1)`` is at
-    ``beta |p - 1| >= 30``, else 24; measured <= 6e-16 relative down to 8).
+    ``z = beta y`` (8 nodes where both singularities, ``y = -i`` and the pole
+    ``y = i (p - 1)``, are at ``beta min(1, |p - 1|) >= 40``; else 12 where
+    ``beta |p - 1| >= 30``, else 24; measured <= 6e-16 relative down to 8, and
+    8 nodes as accurate as 12 at 40 against mpmath).
     """
     q = np.sqrt(-1j * p)
     LA = -1j * np.exp(-0.25j * np.pi) * (np.pi / (2.0 * q)) * _wofz(1j * q * np.sqrt(beta))
@@ -391,7 +386,11 @@ def _q_sd(beta: NDArray, p: NDArray) -> NDArray[np.complex128]:
         # ds = -i dy / (2 sqrt(1 - i y)), p - s^2 = p - 1 + i y
         return ((-0.5j) / (np.sqrt(1.0 - 1j * y) * ((p[m] - 1.0)[:, None] + 1j * y))) @ w
 
-    _two_tier(beta * np.abs(p - 1.0) >= 30.0, 12, 24, leg_b, integ)
+    near = beta * np.abs(p - 1.0)
+    far = beta * np.minimum(1.0, np.abs(p - 1.0))  # both singularities (y = -i, y = i (p - 1)) far
+    for m, n in ((far >= 40.0, 8), ((far < 40.0) & (near >= 30.0), 12), ((far < 40.0) & (near < 30.0), 24)):
+        if np.any(m):
+            integ[m] = leg_b(m, n)
     LB = np.exp(-1j * beta) * integ / beta
     return LA - LB
 
@@ -676,9 +675,9 @@ def _t_sd(x, X, lam, b, p):
     ``zeta = e^{i pi/4} sqrt(v)/(c sqrt(1 - i v))``,
     ``PATH = (i/2) e^{i beta} c e^{-i pi/4} int_0^inf e^{-beta y} y^{1/2} S(w^2)/(1 + i y) dy``,
     ``w = c e^{-i pi/4} sqrt(y)/sqrt(1 + i y)``, ``S(q) = atan(sqrt q)/sqrt q``;
-    Gauss-Laguerre (alpha = 0 and 1/2) with 12 nodes where
-    ``beta min(1, |p|, |p - 1|) >= 16`` (the nearest singularities are at distance
-    1, |p - 1| and |p| from the real v, y axes), else 20. Elementary integrands, no
+    Gauss-Laguerre (alpha = 0 and 1/2) with 6, 12 or 20 nodes where
+    ``beta min(1, |p|, |p - 1|)`` is >= 40, >= 16 or below (the nearest singularities
+    are at distance 1, |p - 1| and |p| from the real v, y axes). Elementary integrands, no
     oscillation: measured against mpmath <= 5e-16 relative for beta >= 16 and down to
     ``beta min(|p|, |p - 1|) = 8``, and at beta = 1e4, 1e5 (tests).
     """
@@ -688,7 +687,8 @@ def _t_sd(x, X, lam, b, p):
     ray = np.empty(beta.shape, dtype=complex)
     path = np.empty(beta.shape, dtype=complex)
     d = np.minimum(1.0, np.minimum(np.abs(p), np.abs(p - 1.0)))
-    for m, n in ((beta * d >= 16.0, 12), (beta * d < 16.0, 20)):
+    bd = beta * d
+    for m, n in ((bd >= 40.0, 6), ((bd >= 16.0) & (bd < 40.0), 12), (bd < 16.0, 20)):
         if not np.any(m):
             continue
         bm, cm = beta[m, None], c[m, None]
