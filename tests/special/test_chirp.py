@@ -832,3 +832,13 @@ def test_q_sd_at_node_switch(beta, p):
     ref = complex(mp.quad(lambda s: mp.expj(-beta * s * s) / (p - s * s), mp.linspace(0, 1, 2 + int(beta // 3))))
     got = complex(chirp._q_sd(np.array([beta]), np.array([p]))[0])
     assert abs(got - ref) <= 5e-15 * abs(ref), (got, ref, abs(got - ref) / abs(ref))
+
+
+def test_sqrt_1_iy_real_arithmetic():
+    """chirp._sqrt_1_iy (the real-arithmetic sqrt(1 +- i y) of the steepest-descent paths) against mpmath."""
+    mp.mp.dps = 30
+    y = np.concatenate([[0.0, 1e-300, 1e-20, 1e-8], np.logspace(-6, 12, 60)])
+    for sign in (1.0, -1.0):
+        got = chirp._sqrt_1_iy(y, sign)
+        ref = np.array([complex(mp.sqrt(1 + sign * 1j * mp.mpf(float(v)))) for v in y])
+        assert np.max(np.abs(got - ref) / np.abs(ref)) <= 4.5e-16

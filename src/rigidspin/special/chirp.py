@@ -363,6 +363,19 @@ def _lag(n: int) -> tuple[NDArray, NDArray]:
     return _sp_roots_laguerre(n)
 
 
+def _sqrt_1_iy(y: NDArray, sign: float) -> NDArray[np.complex128]:
+    """``sqrt(1 + sign i y)`` (principal) for real ``y >= 0`` in real arithmetic.
+
+    With ``r = hypot(1, y)``: ``sqrt((r + 1)/2) + sign i sqrt((r - 1)/2)``, and
+    ``r - 1 = y^2/(r + 1)`` formed without cancellation; about 8x cheaper than numpy's
+    complex square root and as accurate.
+    """
+    r = np.hypot(1.0, y)
+    re = np.sqrt(0.5 * (r + 1.0))
+    im = np.sqrt(0.5 * (y * y) / (r + 1.0))
+    return re + (sign * 1j) * im
+
+
 def _q_sd(beta: NDArray, p: NDArray) -> NDArray[np.complex128]:
     """``Q(beta, p) = int_0^1 exp(-i beta s^2) / (p - s^2) ds`` by steepest descent, beta > 0.
 
@@ -384,7 +397,7 @@ def _q_sd(beta: NDArray, p: NDArray) -> NDArray[np.complex128]:
         z, w = _lag(n)
         y = z / beta[m, None]
         # ds = -i dy / (2 sqrt(1 - i y)), p - s^2 = p - 1 + i y
-        return ((-0.5j) / (np.sqrt(1.0 - 1j * y) * ((p[m] - 1.0)[:, None] + 1j * y))) @ w
+        return ((-0.5j) / (_sqrt_1_iy(y, -1.0) * ((p[m] - 1.0)[:, None] + 1j * y))) @ w
 
     near = beta * np.abs(p - 1.0)
     far = beta * np.minimum(1.0, np.abs(p - 1.0))  # both singularities (y = -i, y = i (p - 1)) far
@@ -694,12 +707,12 @@ def _t_sd(x, X, lam, b, p):
         bm, cm = beta[m, None], c[m, None]
         z, w = _lag(n)
         v = z / bm
-        s1 = np.sqrt(1.0 - 1j * v)
+        s1 = _sqrt_1_iy(v, -1.0)
         zeta = e4 * np.sqrt(v) / (cm * s1)
         ray[m] = (0.5j / c[m]) * ((np.arctan(zeta) / zeta / s1) @ w) / beta[m]
         z2, w2 = _lag_gen(n, 0.5)
         y = z2 / bm
-        s2 = np.sqrt(1.0 + 1j * y)
+        s2 = _sqrt_1_iy(y, 1.0)
         wv = cm * np.conj(e4) * np.sqrt(y) / s2
         path[m] = ((np.arctan(wv) / wv / (1.0 + 1j * y)) @ w2) * beta[m] ** -1.5
     path *= 0.5j * np.exp(1j * beta) * c * np.conj(e4)
