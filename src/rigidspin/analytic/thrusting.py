@@ -588,8 +588,12 @@ def _grid_size(hi, P: _PArr) -> int:
     tau0 = P.tau0[:, 0]
     lam = P.lam[:, 0]
     tau_hi = tau0 + hi / lam
-    # nutation phase ~ mu tau^2/2 (Eq. 34 kernel)
-    phase = np.abs(P.mu[:, 0]) * np.maximum(np.abs(tau0), np.abs(tau_hi)) * np.abs(tau_hi - tau0)
+    # nutation phase: int |nu| |tau| dtau over [tau0, tau_hi] with the faster of the two
+    # kernels, nu = mu (Eq. 34) or kappa (Eq. 35; the faster one for minor-axis spin)
+    nu = np.maximum(np.abs(P.mu[:, 0]), np.abs(P.kappa[:, 0]))
+    a, b = np.minimum(tau0, tau_hi), np.maximum(tau0, tau_hi)
+    int_abs_tau = np.where(a * b >= 0, 0.5 * np.abs(b * b - a * a), 0.5 * (a * a + b * b))
+    phase = nu * int_abs_tau
     return int(max(257, 3 * np.ceil(phase.max() if phase.size else 0.0) + 1))
 
 
