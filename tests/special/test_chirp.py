@@ -842,3 +842,20 @@ def test_sqrt_1_iy_real_arithmetic():
         got = chirp._sqrt_1_iy(y, sign)
         ref = np.array([complex(mp.sqrt(1 + sign * 1j * mp.mpf(float(v)))) for v in y])
         assert np.max(np.abs(got - ref) / np.abs(ref)) <= 4.5e-16
+
+
+@pytest.mark.parametrize("beta", [1.0, 7.9, 8.1, 15.9])
+@pytest.mark.parametrize("p", [3.17, -1.17, 0.5, 0.99, -10.0])
+def test_j0_fixed_rule_buckets(beta, p):
+    """j0_array below the steepest-descent range (16 Gauss-Legendre points to beta = 8, 24 to 16) against
+    mpmath: J_0 = int_0^1 [e^{i X (a - b s^2)} - 1]/(i (a - b s^2)) ds with beta = b X; 4e-15 relative per
+    radian of the largest phase (a - b s^2) X, as for the other members."""
+    mp.mp.dps = 30
+    b = 2.0
+    X = beta / b
+    a = p * b
+    x = np.sqrt(2.0 * X)
+    f = lambda s: (mp.expj(X * (a - b * s * s)) - 1) / (1j * (a - b * s * s)) if a != b * s * s else X  # noqa: E731
+    ref = complex(mp.quad(f, mp.linspace(0, 1, 6)))
+    got = complex(chirp.j0_array(np.array([x]), a, b)[0])
+    _check(got, ref, max(abs(a), abs(a - b)) * X)

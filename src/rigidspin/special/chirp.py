@@ -35,7 +35,7 @@ amplifies errors by ``(n-1)/(|rho| x^2)`` per step (unstable for small
   the phase ``|rho| x^2 s^2 / 2`` (cost grows like ``|rho| x^2``; used for
   ``n >= 1`` and as the rare fallback below).
 * ``J_0`` (:func:`j0_array`) at a cost independent of ``x``: for
-  ``beta = |rho| x^2/2 <= 16`` a fixed 32-point rule; above, steepest
+  ``beta = |rho| x^2/2 <= 16`` a fixed 16- or 24-point rule; above, steepest
   descent of ``int_0^1 e^{-i beta s^2}/(p - s^2) ds`` (``p = mu/rho``): the
   ray from the stationary point in closed form (Faddeeva function), the
   endpoint path by 12-24 point Gauss-Laguerre; a pole ``p`` in (0, 1) is
@@ -370,10 +370,13 @@ def _sqrt_1_iy(y: NDArray, sign: float) -> NDArray[np.complex128]:
     ``r - 1 = y^2/(r + 1)`` formed without cancellation; about 8x cheaper than numpy's
     complex square root and as accurate.
     """
-    r = np.hypot(1.0, y)
-    re = np.sqrt(0.5 * (r + 1.0))
-    im = np.sqrt(0.5 * (y * y) / (r + 1.0))
-    return re + (sign * 1j) * im
+    r1 = np.hypot(1.0, y) + 1.0
+    out = np.empty(y.shape, dtype=complex)
+    out.real = np.sqrt(0.5 * r1)
+    out.imag = np.sqrt(0.5 * (y * y) / r1)
+    if sign < 0:
+        out.imag *= -1.0
+    return out
 
 
 def _q_sd(beta: NDArray, p: NDArray) -> NDArray[np.complex128]:
@@ -439,8 +442,11 @@ def _j0_canonical(X, a, b, x):
     sd = (beta > _BETA_GL) & ~swap & (margin >= _POLE_MARGIN)
     gl = ~swap & ~sd & (beta <= _BETA_GL_MAX)
     if np.any(gl):
-        # bucket: n = 32 * 2^j points for beta <= 16 * 2^j
-        nb = 32 * 2 ** np.ceil(np.log2(np.maximum(beta[gl], _BETA_GL) / _BETA_GL)).astype(int)
+        # bucket: 16 points for beta <= 8, 24 for beta <= 16 (measured against mpmath: <= 2e-15
+        # over p = a/b in [-10, 10]; 12 points already fail at beta = 4), 32 * 2^j for beta <= 16 * 2^j
+        bg = beta[gl]
+        nb = 32 * 2 ** np.ceil(np.log2(np.maximum(bg, _BETA_GL) / _BETA_GL)).astype(int)
+        nb = np.where(bg <= 8.0, 16, np.where(bg <= _BETA_GL, 24, nb))
         idx = np.flatnonzero(gl)
         for n in np.unique(nb):
             ii = idx[nb == n]
