@@ -357,7 +357,7 @@ def _wofz(z):
     return _sp_wofz(z)
 
 
-@lru_cache(maxsize=4)
+@lru_cache(maxsize=16)
 def _lag(n: int) -> tuple[NDArray, NDArray]:
     """Gauss-Laguerre nodes and weights (weight e^{-z} on [0, inf))."""
     return _sp_roots_laguerre(n)
