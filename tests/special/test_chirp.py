@@ -844,10 +844,11 @@ def test_sqrt_1_iy_real_arithmetic():
         assert np.max(np.abs(got - ref) / np.abs(ref)) <= 4.5e-16
 
 
-@pytest.mark.parametrize("beta", [1.0, 7.9, 8.1, 15.9])
-@pytest.mark.parametrize("p", [3.17, -1.17, 0.5, 0.99, -10.0])
+@pytest.mark.parametrize("beta", [1.0, 7.9, 8.1, 15.9, 16.1, 39.9, 99.9])
+@pytest.mark.parametrize("p", [3.17, -1.17, 0.5, 0.99, -10.0, 1.46])
 def test_j0_fixed_rule_buckets(beta, p):
-    """j0_array below the steepest-descent range (16 Gauss-Legendre points to beta = 8, 24 to 16) against
+    """j0_array where the fixed Gauss-Legendre rule is used (16 points to beta = 8, 24 to 16,
+    8 ceil((0.4 beta + 24)/8) above: beta > 16 reaches it with p = a/b in [0, 1] or near 1) against
     mpmath: J_0 = int_0^1 [e^{i X (a - b s^2)} - 1]/(i (a - b s^2)) ds with beta = b X; 4e-15 relative per
     radian of the largest phase (a - b s^2) X, as for the other members."""
     mp.mp.dps = 30

@@ -414,8 +414,8 @@ def _q_sd(beta: NDArray, p: NDArray) -> NDArray[np.complex128]:
 def _j0_gl(X: NDArray, a: NDArray, b: NDArray, n: int = 32) -> NDArray[np.complex128]:
     """``J_0 = int_0^1 [e^{i X (a - b s^2)} - 1] / (i (a - b s^2)) ds``, fixed n-point Gauss-Legendre.
 
-    The integrand is entire in s; 32 points hold 2e-15 up to ``beta = b X = 32``
-    (measured), and n points up to about ``beta = n``.
+    The integrand is entire in s; the points needed grow like ``0.4 beta + 24``
+    (``beta = b X``; measured, see :func:`_j0_canonical`).
     """
     s, w = _gl01(n)
     h = (0.5 * X)[..., None] * (a[..., None] - b[..., None] * s * s)  # half the phase
@@ -442,10 +442,11 @@ def _j0_canonical(X, a, b, x):
     sd = (beta > _BETA_GL) & ~swap & (margin >= _POLE_MARGIN)
     gl = ~swap & ~sd & (beta <= _BETA_GL_MAX)
     if np.any(gl):
-        # bucket: 16 points for beta <= 8, 24 for beta <= 16 (measured against mpmath: <= 2e-15
-        # over p = a/b in [-10, 10]; 12 points already fail at beta = 4), 32 * 2^j for beta <= 16 * 2^j
+        # points: 16 for beta <= 8, 24 for beta <= 16, 8 ceil((0.4 beta + 24)/8) above (measured
+        # against mpmath over p = a/b in [-10, 10]: the fewest reaching rounding level are 24 at
+        # beta = 24, 32 at 32, 48 at 64, 72 at 128, 120 at 256; 232 and 440 hold at 512 and 1024)
         bg = beta[gl]
-        nb = 32 * 2 ** np.ceil(np.log2(np.maximum(bg, _BETA_GL) / _BETA_GL)).astype(int)
+        nb = (8 * np.ceil((0.4 * bg + 24.0) / 8.0)).astype(np.int64)
         nb = np.where(bg <= 8.0, 16, np.where(bg <= _BETA_GL, 24, nb))
         idx = np.flatnonzero(gl)
         for n in np.unique(nb):
