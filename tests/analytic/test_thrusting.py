@@ -347,3 +347,17 @@ def test_long_horizon_against_small_angle_integration():
                   v0=np.zeros(3), euler0=np.zeros(3), model="small-angle", rtol=1e-13)
     assert np.abs(ang - P.euler312).max() <= 1e-10 * RAD
     assert np.abs(v - P.velocity).max() <= 1e-9 * np.abs(P.velocity).max()
+
+
+@pytest.mark.parametrize("torque, w0", [((-1.253, -1.494, 13.5), (0.0, 0.0, 0.33)),     # spin-up
+                                        ((0.5, 0.2, -13.5), (0.01, 0.0, 0.33)),        # spin-down through 0
+                                        ((0.5, 0.2, 13.5), (0.0, 0.01, -0.2))])        # from negative spin
+def test_estimate_horizon_matches_grid_size(torque, w0):
+    """The horizon past which the attitude error estimate is not computed (thrusting._horizon_for_grid, a
+    float bisection) is where thrusting._grid_size (the array version) first exceeds MAX_ESTIMATE_GRID."""
+    from rigidspin.analytic import thrusting as th
+
+    P, _bad, _msgs = th._params_arr(GALILEO_I, torque, w0)
+    n = th.MAX_ESTIMATE_GRID
+    t_h = th._horizon_for_grid(P, n)
+    assert th._grid_size(np.array([t_h]), P) <= n < th._grid_size(np.array([t_h * (1 + 1e-9)]), P)

@@ -48,6 +48,7 @@ body during spinning-up maneuvers", AIAA (1994), Eqs. 2-85.
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -573,28 +574,47 @@ MAX_ESTIMATE_GRID = 200_001
 
 
 def _horizon_for_grid(P, n: int) -> float:
-    """Largest t whose estimate grid has at most ``n`` points (bisection on :func:`_grid_size`)."""
+    """Largest t whose estimate grid has at most ``n`` points (bisection on :func:`_grid_size`).
+
+    The bisection runs on Python floats (one case: the first row of P), some 80 steps.
+    """
+    tau0, lam = float(P.tau0[0, 0]), float(P.lam[0, 0])
+    nu = max(abs(float(P.mu[0, 0])), abs(float(P.kappa[0, 0])))
+
+    def size(t: float) -> int:
+        a, b = sorted((tau0, tau0 + t / lam))
+        int_abs_tau = 0.5 * abs(b * b - a * a) if a * b >= 0 else 0.5 * (a * a + b * b)  # as _int_abs_tau
+        return max(257, 3 * math.ceil(nu * int_abs_tau) + 1)  # as _grid_points
+
     lo, hi = 0.0, 1.0
-    while _grid_size(np.array([hi]), P) <= n:
+    while size(hi) <= n:
         lo, hi = hi, 2.0 * hi
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if _grid_size(np.array([mid]), P) <= n else (lo, mid)
+        lo, hi = (mid, hi) if size(mid) <= n else (lo, mid)
     return lo
+
+
+def _int_abs_tau(tau0, tau_hi):
+    """``int |tau| dtau`` between tau0 and tau_hi (floats or arrays)."""
+    a, b = np.minimum(tau0, tau_hi), np.maximum(tau0, tau_hi)
+    return np.where(a * b >= 0, 0.5 * np.abs(b * b - a * a), 0.5 * (a * a + b * b))
+
+
+def _grid_points(phase: float) -> int:
+    """3 points per radian of nutation phase, at least 257."""
+    return int(max(257, 3 * np.ceil(phase) + 1))
 
 
 def _grid_size(hi, P: _PArr) -> int:
     """Points of the internal grid of :func:`attitude_error_estimate`: 3 per radian of nutation phase."""
     tau0 = P.tau0[:, 0]
     lam = P.lam[:, 0]
-    tau_hi = tau0 + hi / lam
     # nutation phase: int |nu| |tau| dtau over [tau0, tau_hi] with the faster of the two
     # kernels, nu = mu (Eq. 34) or kappa (Eq. 35; the faster one for minor-axis spin)
     nu = np.maximum(np.abs(P.mu[:, 0]), np.abs(P.kappa[:, 0]))
-    a, b = np.minimum(tau0, tau_hi), np.maximum(tau0, tau_hi)
-    int_abs_tau = np.where(a * b >= 0, 0.5 * np.abs(b * b - a * a), 0.5 * (a * a + b * b))
-    phase = nu * int_abs_tau
-    return int(max(257, 3 * np.ceil(phase.max() if phase.size else 0.0) + 1))
+    phase = nu * _int_abs_tau(tau0, tau0 + hi / lam)
+    return _grid_points(phase.max() if phase.size else 0.0)
 
 
 def _drift_arr(hi, P: _PArr, inertia, torque, omega0, euler0, n_grid=None):
