@@ -779,6 +779,19 @@ def test_chirp_int_j0_fast_mpmath(x):
         _check(got, ref, 1.0, x**3 / 2)
 
 
+def _t_canonical_psi_mp(beta, p, lam, b=1.0):
+    """Canonical T (b > 0, x = sqrt(2 beta/b)) from its psi-integral form, in mpmath (30 digits):
+    (x/(i b)) [D - F_0(lam X) E(p)], D = (1/(c p)) int_0^{pi/2} e^{i beta cos^2 psi} atan(c tan psi) sin psi dpsi."""
+    mp.mp.dps = 30
+    X = mp.mpf(beta) / b
+    c = mp.sqrt(mp.mpf(p - 1) / p)
+    R = mp.quad(lambda s: mp.expj(beta * mp.cos(s) ** 2) * mp.atan(c * mp.tan(s)) * mp.sin(s),
+                mp.linspace(0, mp.pi / 2, 2 + int(beta // 4)))
+    F0 = _I0m(1, 2 * lam * X)
+    Ep = complex(chirp._e_p(np.array([p]))[0])
+    return complex(mp.sqrt(2 * X) / (1j * b) * (R / (c * p) - F0 * Ep))
+
+
 @pytest.mark.parametrize("beta", [0.3, 7.9, 11.9, 12.1, 27.9, 43.9, 59.9, 63.9])
 @pytest.mark.parametrize("p", [3.17, -1.17, 1.25, -0.25, 40.0])
 def test_t_psi_rule_at_bucket_edges(beta, p):
@@ -787,19 +800,13 @@ def test_t_psi_rule_at_bucket_edges(beta, p):
     D = (1/(c p)) int_0^{pi/2} e^{i beta cos^2 psi} atan(c tan psi) sin psi dpsi, c = sqrt((p - 1)/p).
     (That this D is the one of Eq. 84's double integral is checked by test_chirp_int_j0_fast_mpmath.)
     Tolerance: 4e-15 (1 + beta) relative, the phase rounding of beta cos^2 psi."""
-    mp.mp.dps = 30
     b, lam = 1.0, 0.75
     X = np.array([beta / b])
     x = np.sqrt(2.0 * X)
     pp = np.array([p])
     n = int(chirp._psi_nodes(np.array([beta]))[0])
     got = complex(chirp._t_psi(x, X, np.array([lam]), np.array([b]), pp, n)[0])
-    c = mp.sqrt(mp.mpf(p - 1) / p)
-    R = mp.quad(lambda s: mp.expj(beta * mp.cos(s) ** 2) * mp.atan(c * mp.tan(s)) * mp.sin(s),
-                mp.linspace(0, mp.pi / 2, 2 + int(beta // 4)))
-    F0 = _I0m(1, 2 * lam * mp.mpf(X[0]))
-    Ep = complex(chirp._e_p(pp)[0])
-    ref = complex(mp.mpf(x[0]) / (1j * b) * (R / (c * p) - F0 * Ep))
+    ref = _t_canonical_psi_mp(beta, p, lam)
     assert abs(got - ref) <= EPS * (1.0 + beta) * abs(ref), (got, ref, abs(got - ref) / abs(ref))
 
 
@@ -809,18 +816,12 @@ def test_t_psi_rule_at_bucket_edges(beta, p):
 def test_t_sd_against_psi_integral(beta, p):
     """Steepest descent of chirp_int_j0 (chirp._t_sd) against the psi integral in mpmath, from well inside
     down to the pole margin beta min(|p|, |p - 1|) = 8 and across its 6/12/20-node switches; 4e-15 relative."""
-    mp.mp.dps = 30
     b, lam = 1.0, 0.75
     X = np.array([beta / b])
     x = np.sqrt(2.0 * X)
     pp = np.array([p])
     got = complex(chirp._t_sd(x, X, np.array([lam]), np.array([b]), pp)[0])
-    c = mp.sqrt(mp.mpf(p - 1) / p)
-    R = mp.quad(lambda s: mp.expj(beta * mp.cos(s) ** 2) * mp.atan(c * mp.tan(s)) * mp.sin(s),
-                mp.linspace(0, mp.pi / 2, 2 + int(beta // 4)))
-    F0 = _I0m(1, 2 * lam * mp.mpf(X[0]))
-    Ep = complex(chirp._e_p(pp)[0])
-    ref = complex(mp.mpf(x[0]) / (1j * b) * (R / (c * p) - F0 * Ep))
+    ref = _t_canonical_psi_mp(beta, p, lam)
     assert abs(got - ref) <= EPS * abs(ref), (got, ref, abs(got - ref) / abs(ref))
 
 
