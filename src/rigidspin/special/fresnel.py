@@ -122,6 +122,7 @@ def _n_terms(x_low: float, tol: float = 5e-18) -> int:
 _KMAX = 12
 _F_COEF = [(-1) ** m * float(_dfact(4 * m - 1)) for m in range(_KMAX + 1)]
 _G_COEF = [(-1) ** m * float(_dfact(4 * m + 1)) for m in range(_KMAX + 1)]
+_FG_COEF = [np.array([[f], [g]]) for f, g in zip(_F_COEF, _G_COEF, strict=True)]  # (2, 1) columns
 
 # |x| bins for the asymptotic branch, with the number of terms each needs
 # (the bin of the smallest |x| of a call sets the truncation for all of it).
@@ -220,13 +221,15 @@ def _aux_asym_terms(a: NDArray[np.float64], K: int) -> tuple[NDArray, NDArray]:
     """f, g from the asymptotic series truncated after the u^K term (DLMF 7.12.2-3)."""
     z = np.pi * a * a  # pi x^2
     u = 1.0 / (z * z)
-    F = np.full_like(a, _F_COEF[K])
-    G = np.full_like(a, _G_COEF[K])
-    for m in range(K - 1, -1, -1):  # Horner in u, in place
-        F *= u
-        F += _F_COEF[m]
-        G *= u
-        G += _G_COEF[m]
+    # Horner in u for f and g together (rows of one (2, n) array: half the numpy calls), in place
+    uf = u.reshape(1, -1)
+    FG = np.empty((2, uf.shape[1]))
+    FG[0] = _F_COEF[K]
+    FG[1] = _G_COEF[K]
+    for m in range(K - 1, -1, -1):
+        FG *= uf
+        FG += _FG_COEF[m]
+    F, G = FG[0].reshape(a.shape), FG[1].reshape(a.shape)
     pa = np.pi * a
     F /= pa  # DLMF 7.12.2: f ~ (1/(pi x)) sum (-1)^m (4m-1)!!/(pi x^2)^(2m)
     z *= pa
