@@ -19,8 +19,8 @@ Prints one table:
 
 Timings are wall-clock best-of-n on whatever machine runs it (the numbers
 in the module docstrings were taken on a shared 2-core machine, +-30 %).
-The angle core is memoised between ``euler_angles`` and ``velocity``; the
-cache is cleared before every timed run.
+``solve`` gets angles and velocity from one evaluation
+(:func:`rigidspin.analytic.thrusting.angles_and_velocity`).
 """
 
 from __future__ import annotations
@@ -39,7 +39,6 @@ from rigidspin.rotations import rotation_angle_between
 def best(fun, n=3):
     out = np.inf
     for _ in range(n):
-        thrusting._CACHE.clear()
         t0 = time.perf_counter()
         fun()
         out = min(out, time.perf_counter() - t0)

@@ -361,3 +361,19 @@ def test_estimate_horizon_matches_grid_size(torque, w0):
     n = th.MAX_ESTIMATE_GRID
     t_h = th._horizon_for_grid(P, n)
     assert th._grid_size(np.array([t_h]), P) <= n < th._grid_size(np.array([t_h * (1 + 1e-9)]), P)
+
+
+@pytest.mark.parametrize("t", [np.linspace(0.0, GALILEO_T, 57), 100.0])
+def test_angles_and_velocity_equal_the_separate_calls(t):
+    """angles_and_velocity (one shared evaluation, used by solve) returns exactly what euler_angles and
+    velocity return, for array and scalar t, with and without a force."""
+    from rigidspin.analytic.thrusting import angles_and_velocity
+
+    e0, v0 = (0.01, -0.02, 0.3), (1.0, 2.0, -0.5)
+    a, v = angles_and_velocity(t, GALILEO_I, GALILEO_M, GALILEO_W0, e0, GALILEO_F, 2000.0, v0, vz="full")
+    assert np.array_equal(a, euler_angles(t, GALILEO_I, GALILEO_M, GALILEO_W0, e0))
+    assert np.array_equal(v, velocity(t, GALILEO_I, GALILEO_M, GALILEO_F, 2000.0, GALILEO_W0, e0, v0))
+    a2, v2 = angles_and_velocity(t, GALILEO_I, GALILEO_M, GALILEO_W0, e0)
+    assert v2 is None and np.array_equal(a2, a)
+    with pytest.raises(ValueError, match="mass must be positive"):
+        angles_and_velocity(t, GALILEO_I, GALILEO_M, GALILEO_W0, e0, GALILEO_F, None)

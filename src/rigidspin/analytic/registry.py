@@ -156,14 +156,12 @@ def _beck_attitude_velocity(case: Case):
     """R_NB (N,3,3), velocity (N,3) or None, angles, warnings from Beck & Longuski."""
     M = case.torque_at_zero
     e0, R_frame = _beck_frame(case)
-    angles = thrusting.euler_angles(case.t, case.inertia, M, case.omega0, e0)  # Beck & Longuski Eqs. 23-45
+    # Beck & Longuski Eqs. 23-45 (angles) and, with a force, Eqs. 50-85 (velocity)
+    angles, vp = thrusting.angles_and_velocity(case.t, case.inertia, M, case.omega0, e0, case.force_body,
+                                               case.mass, R_frame.T @ case.v0,
+                                               fresnel=case.fresnel, vz=case.axial_velocity)
     R_NB = R_frame @ dcm_from_euler312(angles)  # Beck & Longuski Eq. 47
-    vel = None
-    if case.force_body is not None:
-        v0 = R_frame.T @ case.v0
-        vp = thrusting.velocity(case.t, case.inertia, M, case.force_body, case.mass, case.omega0, e0, v0,
-                                fresnel=case.fresnel, vz=case.axial_velocity)  # Eqs. 50-85
-        vel = vp @ R_frame.T
+    vel = None if vp is None else vp @ R_frame.T
     warns = list(thrusting.small_angle_warnings(angles))
     att_est = thrusting.attitude_error_estimate(case.t, case.inertia, M, case.omega0, e0)
     in_N = case.euler312_0 is not None or np.array_equal(case.R0, np.eye(3))

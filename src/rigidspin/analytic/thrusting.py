@@ -62,6 +62,7 @@ from .spinup import zero_order, zero_order_batch
 __all__ = [
     "euler_angles",
     "velocity",
+    "angles_and_velocity",
     "small_angle_warnings",
     "attitude_error_estimate",
     "angular_velocity",
@@ -263,27 +264,11 @@ def _core_arr(t, P: _PArr, w0, e0, fresnel) -> _Core:
     return _Core(P, tau, t, A1, Cphi, phiz, phi, J, tau0)
 
 
-_CACHE: dict = {}
-
-
 def _core(t, inertia, torque, omega0, euler0, fresnel) -> _Core:
-    """Scalar-case core (validated by :func:`_params`), memoised on its inputs.
-
-    ``solve()`` evaluates the angles and then the velocity on the same times;
-    the last two results are kept so the second call reuses the first.
-    """
+    """Scalar-case core (validated by :func:`_params`) at times t (N,)."""
     _params(inertia, torque, omega0)  # raises ValueError on bad input
-    arrs = [np.asarray(v, dtype=float) for v in (t, inertia, torque, omega0, euler0)]
-    key = (tuple(a.tobytes() for a in arrs), tuple(a.shape for a in arrs), fresnel)
-    hit = _CACHE.get(key)
-    if hit is not None:
-        return hit
     P, _bad, _msgs = _params_arr(inertia, torque, omega0)
-    c = _core_arr(arrs[0][None, :], P, omega0, euler0, fresnel)
-    if len(_CACHE) >= 2:
-        _CACHE.pop(next(iter(_CACHE)))
-    _CACHE[key] = c
-    return c
+    return _core_arr(np.asarray(t, dtype=float)[None, :], P, omega0, euler0, fresnel)
 
 
 def euler_angles(
@@ -376,17 +361,56 @@ def velocity(
     ndarray, shape (N, 3) (or (3,) for scalar t)
         Inertial velocity, m/s, in the frame the Euler angles are measured from.
     """
+    m = _check_velocity_options(fresnel, vz, mass)
+    tt, scalar = as_times(t)
+    c = _core(tt, inertia, torque, omega0, euler0, fresnel)
+    out = _velocity_arr(c, force, np.array([[m]]), euler0, v0, fresnel, vz)[0]
+    return out[0] if scalar else out
+
+
+def angles_and_velocity(
+    t: ArrayLike,
+    inertia: ArrayLike,
+    torque: ArrayLike,
+    omega0: ArrayLike,
+    euler0: ArrayLike = (0.0, 0.0, 0.0),
+    force: ArrayLike | None = None,
+    mass: float | None = None,
+    v0: ArrayLike = (0.0, 0.0, 0.0),
+    *,
+    fresnel: str = "exact",
+    vz: str = "full",
+) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+    """:func:`euler_angles` and :func:`velocity` from one evaluation of their common part.
+
+    The velocity integrals (Eqs. 50-85) reuse the angles' constants and ``J_0``
+    values (Eqs. 27-35), so asking for both costs less than two calls.
+
+    Returns
+    -------
+    (angles, velocity)
+        As from :func:`euler_angles` and :func:`velocity`; ``velocity`` is None
+        when ``force`` is None.
+    """
+    tt, scalar = as_times(t)
+    c = _core(tt, inertia, torque, omega0, euler0, fresnel)
+    angles = np.stack([c.phi.real, c.phi.imag, c.phiz], axis=-1)[0]
+    vel = None
+    if force is not None:
+        m = _check_velocity_options(fresnel, vz, mass)
+        vel = _velocity_arr(c, force, np.array([[m]]), euler0, v0, fresnel, vz)[0]
+    return (angles[0], None if vel is None else vel[0]) if scalar else (angles, vel)
+
+
+def _check_velocity_options(fresnel: str, vz: str, mass) -> float:
+    """The mass as a float, after checking the velocity options (ValueError naming the rule)."""
     if vz not in ("full", "eq85"):
         raise ValueError(f"vz must be 'full' or 'eq85', got {vz!r}")
     if fresnel not in ("exact", "boersma"):
         raise ValueError(f"fresnel must be 'exact' or 'boersma', got {fresnel!r}")
     if mass is None or not float(mass) > 0:
         raise ValueError(f"mass must be positive, got {mass!r}")
-    m = float(mass)
-    tt, scalar = as_times(t)
-    c = _core(tt, inertia, torque, omega0, euler0, fresnel)
-    out = _velocity_arr(c, force, np.array([[m]]), euler0, v0, fresnel, vz)[0]
-    return out[0] if scalar else out
+    return float(mass)
 
 
 def _velocity_arr(c: _Core, force, mass, euler0, v0, fresnel: str, vz: str) -> NDArray[np.float64]:
