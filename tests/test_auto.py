@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from _random_cases import spinup_case
 from rigidspin import Case, solve
 from rigidspin.rotations import rotation_angle_between
 from rigidspin.solve import numerical_reference
@@ -19,25 +20,9 @@ from rigidspin.solve import numerical_reference
 RTOLS = (1e-10, 1e-6, 1e-3, 1e-2)
 
 
-def _spinup(rng, *, prolate=False, down=False, big=False, T=5.0, n=21, force=False) -> Case:
-    """Random asymmetric spin-up (or spin-down) about the major (or minor) axis 3."""
-    I3 = rng.uniform(3000, 5000)
-    if prolate:
-        I1 = I3 * rng.uniform(1.1, 1.6)
-        I2 = I1 * rng.uniform(0.85, 1.0)
-    else:
-        I1 = I3 * rng.uniform(0.55, 0.9)
-        I2 = max(I1 * rng.uniform(0.5 if big else 0.9, 1.0), I3 - I1 + 1.0)
-    w3 = rng.uniform(0.2, 0.5) * rng.choice([-1.0, 1.0])
-    wt = rng.normal(size=2) * (0.05 if big else 0.01)
-    M3 = rng.uniform(5, 15) * np.sign(w3) * (-1.0 if down else 1.0)
-    if down:
-        T = min(T, 0.5 * abs(w3) * I3 / abs(M3))
-    kw = {}
-    if force:
-        kw = dict(force_body=rng.normal(size=3) * 10.0, mass=2000.0)
-    return Case(inertia=[I1, I2, I3], omega0=[*wt, w3], torque_body=[*rng.normal(size=2), M3],
-                t=np.linspace(0.0, T, n), **kw)
+def _spinup(rng, *, T=5.0, n=21, **kw) -> Case:
+    """Random asymmetric spin-up (or spin-down) about the major (or minor) axis 3 (5 s, 21 times)."""
+    return spinup_case(rng, T=T, n=n, **kw)
 
 
 def _true_errors(tr, ref) -> dict[str, float]:

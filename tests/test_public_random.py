@@ -24,6 +24,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 import rigidspin
+from _random_cases import spinup_case
 from rigidspin import Case, MethodError, applicable_methods, solve
 from rigidspin.rotations import rotation_angle_between
 from rigidspin.solve import numerical_reference
@@ -86,25 +87,6 @@ def exact_cases(seed: int) -> list[tuple[str, Case]]:
         ("thm2-tiny-torque", Case(inertia=[I, I, I3], omega0=w0, t=t, torque_body=[0, 0, 1e-14])),
     ]
     return out
-
-
-def spinup_case(rng, *, prolate=False, down=False, big=False, T=None, n=41) -> Case:
-    """A random asymmetric spin-up (or spin-down) case, spin about the major (or minor) axis 3."""
-    I3 = rng.uniform(3000, 5000)
-    if prolate:
-        I1 = I3 * rng.uniform(1.1, 1.6)
-        I2 = I1 * rng.uniform(0.85, 1.0)
-    else:
-        I1 = I3 * rng.uniform(0.55, 0.9)
-        I2 = max(I1 * rng.uniform(0.5 if big else 0.9, 1.0), I3 - I1 + 1.0)
-    w3 = rng.uniform(0.2, 0.5) * rng.choice([-1.0, 1.0])
-    wt = rng.normal(size=2) * (0.05 if big else 0.01)
-    M3 = rng.uniform(5, 15) * np.sign(w3) * (-1.0 if down else 1.0)
-    Mt = rng.normal(size=2)
-    T = float(rng.choice([1.0, 5.0, 30.0])) if T is None else T
-    if down:
-        T = min(T, 0.5 * abs(w3) * I3 / abs(M3))
-    return Case(inertia=[I1, I2, I3], omega0=[*wt, w3], torque_body=[*Mt, M3], t=np.linspace(0, T, n))
 
 
 def spinup_cases(seed: int, k: int = 8) -> list[tuple[str, Case]]:
