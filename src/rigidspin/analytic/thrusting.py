@@ -225,6 +225,7 @@ class _Core(NamedTuple):
     phi: NDArray
     J: dict  # (a, b) name -> (J_0(tau; a, b) (K,N), J_0(tau0; a, b) (K,1))
     T0: NDArray  # tau0 (K, 1)
+    I0: dict  # "mu", "kappa" -> I_0(x; -mu), I_0(x; -kappa) at x = [tau0, tau] (K, N+1)
 
 
 def _core_arr(t, P: _PArr, w0, e0, fresnel) -> _Core:
@@ -252,16 +253,17 @@ def _core_arr(t, P: _PArr, w0, e0, fresnel) -> _Core:
         v = j0_array(xx, a, b)
         J[name] = (v[:, 1:], v[:, :1])
     # Eq. 34: I_phi1 = A1 I0*(tau0, tau; mu) + F J0(tau0, tau; mu, rho)
-    Iphi1 = A1 * pair(_i0a(xx, -mu, fresnel)) + P.F * (J["mu"][0] - J["mu"][1])
+    i0 = {"mu": _i0a(xx, -mu, fresnel), "kappa": _i0a(xx, -kappa, fresnel)}  # reused by the velocity
+    Iphi1 = A1 * pair(i0["mu"]) + P.F * (J["mu"][0] - J["mu"][1])
     # Eq. 35: I_phi2 = A1* I0*(tau0, tau; kappa) + F* J0(tau0, tau; kappa, -rho)
-    Iphi2 = np.conj(A1) * pair(_i0a(xx, -kappa, fresnel)) + np.conj(P.F) * (J["kappa"][0] - J["kappa"][1])
+    Iphi2 = np.conj(A1) * pair(i0["kappa"]) + np.conj(P.F) * (J["kappa"][0] - J["kappa"][1])
     # Eq. 30
     Iphi = P.k1 * Iphi1 + P.k2 * Iphi2
     # Eq. 27
     phi = np.exp(-0.5j * lam * tau * tau) * (Cphi + lam * Iphi)
     # Eq. 23: phi_z = phi_z0 + t (tau + tau0)/2
     phiz = e0[:, 2:3] + 0.5 * t * (tau + tau0)
-    return _Core(P, tau, t, A1, Cphi, phiz, phi, J, tau0)
+    return _Core(P, tau, t, A1, Cphi, phiz, phi, J, tau0, i0)
 
 
 def _core(t, inertia, torque, omega0, euler0, fresnel) -> _Core:
@@ -430,16 +432,15 @@ def _velocity_arr(c: _Core, force, mass, euler0, v0, fresnel: str, vz: str) -> N
     def pair(vals):
         return vals[:, 1:] - vals[:, :1]
 
-    I0 = lambda a: _i0a(xx, a, fresnel)  # noqa: E731  I_0 at [tau0, tau], Eq. 20
+    i0_lam = _i0a(xx, -lam, fresnel)  # I_0 at [tau0, tau], Eq. 20; I_0(x; lam) is its conjugate
     # exp(i phi_z0) exp(-i lam tau0^2/2): common factor of Eqs. 52-53
     ph0 = np.exp(1j * e0[:, 2:3] - 0.5j * lam * tau0 * tau0)
     # Eq. 52: int e^{i phi_z} du = ph0 I0*(tau0, tau; lam)
-    int_ephiz = ph0 * pair(I0(-lam))
+    int_ephiz = ph0 * pair(i0_lam)
 
     # Eq. 54 with Eqs. 34-35: int_{tau0}^{tau} I_phi(tau0, u) du
-    def int_I0_two_point(a):
-        # int_{tau0}^{tau} [I0(u;a) - I0(tau0;a)] du, K0(x) = x I0(x) - I1(x) (Eqs. 55-57)
-        i0 = I0(a)
+    def int_I0_two_point(a, i0):
+        # int_{tau0}^{tau} [I0(u;a) - I0(tau0;a)] du, K0(x) = x I0(x) - I1(x) (Eqs. 55-57); i0 = I0(xx; a)
         return pair(xx * i0 - _i1a(xx, a)) - dtau * i0[:, :1]
 
     def int_J0_two_point(name, a, b):
@@ -450,8 +451,8 @@ def _velocity_arr(c: _Core, force, mass, euler0, v0, fresnel: str, vz: str) -> N
         return L - dtau * Jt0
 
     A1, F = c.A1, p.F
-    int_Iphi = p.k1 * (A1 * int_I0_two_point(-mu) + F * int_J0_two_point("mu", mu, rho)) + p.k2 * (
-        np.conj(A1) * int_I0_two_point(-kappa) + np.conj(F) * int_J0_two_point("kappa", kappa, -rho)
+    int_Iphi = p.k1 * (A1 * int_I0_two_point(-mu, c.I0["mu"]) + F * int_J0_two_point("mu", mu, rho)) + p.k2 * (
+        np.conj(A1) * int_I0_two_point(-kappa, c.I0["kappa"]) + np.conj(F) * int_J0_two_point("kappa", kappa, -rho)
     )
     # Eq. 53: int phi e^{i phi_z} du = ph0 [phi_0 (tau - tau0) + lam int I_phi du]
     int_phi_ephiz = ph0 * (c.Cphi * dtau + lam * int_Iphi)
@@ -463,7 +464,7 @@ def _velocity_arr(c: _Core, force, mass, euler0, v0, fresnel: str, vz: str) -> N
         vzz = vv0[:, 2:3] + fz / m * tt
     else:
         # Eq. 84: int_{tau0}^{tau} phi(u) du, phi = e^{-i lam u^2/2} [C_phi + lam I_phi(tau0, u)]
-        E_lam = pair(I0(lam))  # int e^{-i lam u^2/2} du
+        E_lam = pair(np.conj(i0_lam))  # int e^{-i lam u^2/2} du = I0(tau0, tau; lam)
 
         def S(a):
             # int e^{-i lam u^2/2} [I0(u;a) - I0(tau0;a)] du = J0(.; -lam, a) two-point - I0(tau0;a) E_lam
