@@ -48,7 +48,7 @@ amplifies errors by ``(n-1)/(|rho| x^2)`` per step (unstable for small
   and that double integral to the single one
   ``int_0^1 e^{i beta u^2} atan(c sqrt(1 - u^2)/u) du`` (the s-integral over the
   quarter disc is elementary). For ``beta > 8`` it is taken by steepest descent
-  with elementary integrands (12-20 Gauss-Laguerre nodes per path,
+  with elementary integrands (6-20 Gauss-Laguerre nodes per path,
   :func:`_t_sd`); below, or with the pole near the paths, as
   ``int_0^{pi/2} e^{i beta cos^2 psi} atan(c tan psi) sin psi dpsi`` by
   Gauss-Legendre (:func:`_t_psi`); other parameters by the growing quadrature.
@@ -811,7 +811,7 @@ def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLi
 
     Fixed cost per point where ``mu - rho = lam`` (to rounding; both uses in
     Beck & Longuski Eq. 84 have it: ``mu - rho = kappa + rho = lambda``) and
-    ``p = mu/rho`` is outside ``[0, 1]``: :func:`_t_sd` (12-20 nodes on each of two
+    ``p = mu/rho`` is outside ``[0, 1]``: :func:`_t_sd` (6-20 nodes on each of two
     paths) for ``|rho| x^2/2 > 8`` with the pole margin ``beta min(|p|, |p - 1|) >= 8``,
     else :func:`_t_psi` (32 to 64 cosines and sines) for ``beta <= 64`` and
     ``min(|p|, |p - 1|) >= 0.25``. Other parameters use the growing quadrature.
