@@ -348,13 +348,10 @@ def _torque(name, t, I, I3, kw):
 
 
 SPINUP_T_BIG = [c for c in _theorem_cases(T_BIG) if "slow" in c[0]]
+ALL_THEOREM_CASES = pytest.mark.parametrize("case", _theorem_cases() + SPINUP_T_BIG, ids=lambda c: c[0])
 
 
-@pytest.mark.parametrize(
-    "case",
-    _theorem_cases() + SPINUP_T_BIG,
-    ids=lambda c: c[0],
-)
+@ALL_THEOREM_CASES
 def test_flow_property(case):
     """Restarting from the state at t1 reproduces the direct solution at t2."""
     _, name, I, I3, w0, R0, kw, T = case
@@ -372,11 +369,7 @@ def test_flow_property(case):
     assert np.abs(w2 - w2r).max() <= tol_att * wmax + 50 * EPS * wmax
 
 
-@pytest.mark.parametrize(
-    "case",
-    _theorem_cases() + SPINUP_T_BIG,
-    ids=lambda c: c[0],
-)
+@ALL_THEOREM_CASES
 def test_ode_residual_at_large_t(case):
     """Euler's equations (Romano Eq. 3) and Eq. 4 by central differences at t = 0.9 T."""
     _, name, I, I3, w0, R0, kw, T = case

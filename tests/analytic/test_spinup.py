@@ -187,19 +187,25 @@ def test_first_order_better_than_zero_order_on_paper_example():
     assert bias0 > 0.015 and abs(bias1) < 0.3 * bias0
 
 
+def _random_asymmetric(rng, transverse):
+    """Random asymmetric spin-up about the major axis: inertia, torque (small transverse part) and
+    initial rate whose transverse part is ``transverse`` = (lo, hi) times w3 I3/I1 (drawn)."""
+    I3 = rng.uniform(2000, 5000)
+    I1 = I3 * rng.uniform(0.6, 0.9)
+    I2 = max(I1 * rng.uniform(0.3, 0.7), I3 - I1 + 100.0)
+    w3, M3 = rng.uniform(0.3, 1.0), rng.uniform(5, 20)
+    M = np.array([*rng.normal(0, 0.05 * M3, 2), M3])
+    ang, mag = rng.uniform(0, 2 * np.pi), rng.uniform(*transverse) * w3 * I3 / I1
+    w0 = np.array([mag * np.cos(ang), 0.5 * mag * np.sin(ang) * I1 / I2, w3])
+    return np.array([I1, I2, I3]), M, w0
+
+
 def test_first_order_better_on_random_asymmetric_cases():
     rng = np.random.default_rng(12345)
     t = np.linspace(0.0, 100.0, 301)
     ratios = []
     for _ in range(6):
-        I3 = rng.uniform(2000, 5000)
-        I1 = I3 * rng.uniform(0.6, 0.9)
-        I2 = max(I1 * rng.uniform(0.3, 0.7), I3 - I1 + 100.0)
-        I = np.array([I1, I2, I3])
-        w3, M3 = rng.uniform(0.3, 1.0), rng.uniform(5, 20)
-        M = np.array([*rng.normal(0, 0.05 * M3, 2), M3])
-        ang, mag = rng.uniform(0, 2 * np.pi), rng.uniform(0.2, 0.5) * w3 * I3 / I1
-        w0 = np.array([mag * np.cos(ang), 0.5 * mag * np.sin(ang) * I1 / I2, w3])
+        I, M, w0 = _random_asymmetric(rng, (0.2, 0.5))
         ref = propagate(t, I, w0, torque=M, model="full", rtol=1e-12).omega
         e0 = err(zero_order(t, I, M, w0), ref).max()
         e1 = err(first_order(t, I, M, w0), ref).max()
@@ -386,14 +392,7 @@ def test_first_order_error_estimate_random_cases():
     t = np.linspace(0.0, 100.0, 201)
     ratios = []
     for _ in range(5):
-        I3 = rng.uniform(2000, 5000)
-        I1 = I3 * rng.uniform(0.6, 0.9)
-        I2 = max(I1 * rng.uniform(0.3, 0.7), I3 - I1 + 100.0)
-        I = np.array([I1, I2, I3])
-        w3, M3 = rng.uniform(0.3, 1.0), rng.uniform(5, 20)
-        M = np.array([*rng.normal(0, 0.05 * M3, 2), M3])
-        ang, mag = rng.uniform(0, 2 * np.pi), rng.uniform(0.1, 0.4) * w3 * I3 / I1
-        w0 = np.array([mag * np.cos(ang), 0.5 * mag * np.sin(ang) * I1 / I2, w3])
+        I, M, w0 = _random_asymmetric(rng, (0.1, 0.4))
         ref = propagate(t, I, w0, torque=M, model="full", rtol=1e-12).omega
         e1 = err(first_order(t, I, M, w0), ref).max()
         ratios.append(e1 / first_order_error_estimate(t, I, M, w0).max())
