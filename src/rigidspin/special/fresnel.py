@@ -131,9 +131,10 @@ _BIN_TERMS = tuple(_n_terms(e) for e in _BIN_EDGES[:-1])
 assert max(_BIN_TERMS) <= _KMAX
 
 
-def _as_float_array(x: ArrayLike) -> NDArray[np.float64]:
+def _as_float_1d(x: ArrayLike) -> tuple[NDArray[np.float64], bool]:
+    """``x`` as a float64 array of at least one dimension, and whether it was a scalar."""
     a = np.asarray(x, dtype=np.float64)
-    return a
+    return np.atleast_1d(a), a.ndim == 0
 
 
 def _out(a: NDArray, scalar: bool):
@@ -355,9 +356,7 @@ def exp_i_pi_half_sq(x: ArrayLike) -> NDArray[np.complex128] | complex:
     sigma = tau sqrt(rho/pi) (Tsiotras & Longuski Eq. 6); the conjugate of
     this function at sigma is that factor with the same reduced phase.
     """
-    xa = _as_float_array(x)
-    scalar = xa.ndim == 0
-    xa = np.atleast_1d(xa)
+    xa, scalar = _as_float_1d(x)
     fin = np.isfinite(xa)
     if fin.all():
         return _out(_cis_minus_pi_half(_reduced_half_square(np.abs(xa))), scalar)
@@ -390,9 +389,7 @@ def fresnel_e(x: ArrayLike) -> NDArray[np.complex128] | complex:
     small against (1 - i)/2; use :func:`fresnel_tail` to get it with full
     relative accuracy.
     """
-    xa = _as_float_array(x)
-    scalar = xa.ndim == 0
-    xa = np.atleast_1d(xa)
+    xa, scalar = _as_float_1d(x)
     return _out(_core(xa, "E"), scalar)
 
 
@@ -416,9 +413,7 @@ def fresnel_tail(x: ArrayLike) -> NDArray[np.complex128] | complex:
     For |x| > 1, tail(x) ~ i exp(-i pi x^2/2) / (pi x) (Tsiotras & Longuski
     Eq. 13).
     """
-    xa = _as_float_array(x)
-    scalar = xa.ndim == 0
-    xa = np.atleast_1d(xa)
+    xa, scalar = _as_float_1d(x)
     return _out(_core(xa, "tail"), scalar)
 
 
@@ -441,9 +436,7 @@ def fresnel_aux(x: ArrayLike) -> NDArray[np.complex128] | complex:
     ndarray of complex128 (or complex for scalar input)
         A(x); 0 at +-inf, NaN for NaN. Relative error <= 1e-14.
     """
-    xa = _as_float_array(x)
-    scalar = xa.ndim == 0
-    xa = np.atleast_1d(xa)
+    xa, scalar = _as_float_1d(x)
     return _out(_core(xa, "aux"), scalar)
 
 
@@ -468,7 +461,7 @@ def fresnel_e_signed(x: ArrayLike) -> NDArray[np.complex128] | complex:
     ndarray of complex128 (or complex for scalar input)
         sgn(x) E(|x|) = E(x).
     """
-    xa = _as_float_array(x)
+    xa = np.asarray(x, dtype=np.float64)
     return np.sign(xa) * fresnel_e(np.abs(xa))
 
 
@@ -524,12 +517,10 @@ def fresnel_e2(y: ArrayLike) -> NDArray[np.complex128] | complex:
     (accurately reduced by the C library), never pi x^2/2 recomputed from
     a rounded x. Relative error <= 2e-15.
     """
-    ya = _as_float_array(y)
+    ya, scalar = _as_float_1d(y)
     if np.any(ya < 0):
         bad = ya[ya < 0].ravel()[0]
         raise ValueError(f"fresnel_e2: y must be >= 0 (E_2 has sqrt(u) in it), got {bad!r}")
-    scalar = ya.ndim == 0
-    ya = np.atleast_1d(ya)
     xa = np.sqrt(ya / (0.5 * np.pi))  # Beck & Longuski Eq. 59: E_2(y) = E(x), y = pi x^2/2
     out = np.empty(ya.shape, dtype=np.complex128)
     small = xa <= _X_ASYM
@@ -574,9 +565,7 @@ def fresnel_e_integral(x: ArrayLike) -> NDArray[np.complex128] | complex:
         i (2 sin^2(t/2)/pi - x S), t = pi x^2/2, which has no cancellation
         at small x. NaN for NaN and +-inf (the integral diverges).
     """
-    xa = _as_float_array(x)
-    scalar = xa.ndim == 0
-    xa = np.atleast_1d(xa)
+    xa, scalar = _as_float_1d(x)
     ax = np.abs(xa)
     out = np.empty(xa.shape, dtype=np.complex128)
     small = ax <= _X_ASYM
@@ -667,11 +656,9 @@ def fresnel_e2_boersma(y: ArrayLike) -> NDArray[np.complex128] | complex:
     mistyped coefficient (that would give errors of 1e-7 or more).
     ``tests/special/test_fresnel.py::test_boersma_error_bound`` pins these.
     """
-    ya = _as_float_array(y)
+    ya, scalar = _as_float_1d(y)
     if np.any(ya < 0):
         raise ValueError(f"fresnel_e2_boersma: y must be >= 0, got {ya[ya < 0].ravel()[0]!r}")
-    scalar = ya.ndim == 0
-    ya = np.atleast_1d(ya)
     fin = np.isfinite(ya)
     yf = np.where(fin, ya, 0.0)
     phase = np.cos(yf) - 1j * np.sin(yf)  # exp(-i y), y as given
@@ -718,9 +705,7 @@ def fresnel_e_boersma(x: ArrayLike) -> NDArray[np.complex128] | complex:
         :func:`exp_i_pi_half_sq` (exact phase), so the error is Boersma's
         alone, also at |x| ~ 1e8 where the rounded y would be off by ~1 rad.
     """
-    xa = _as_float_array(x)
-    scalar = xa.ndim == 0
-    xa = np.atleast_1d(xa)
+    xa, scalar = _as_float_1d(x)
     with np.errstate(over="ignore"):
         y = 0.5 * np.pi * xa * xa
     phase = np.where(np.isfinite(xa), exp_i_pi_half_sq(np.where(np.isfinite(xa), xa, 0.0)), np.nan)
