@@ -11,7 +11,9 @@ Run: ``PYTHONPATH=src python benchmarks/bench_hyp1f1.py``.  Prints two tables:
 
 from __future__ import annotations
 
-import time
+import functools
+import sys
+from pathlib import Path
 
 import mpmath
 import numpy as np
@@ -19,20 +21,10 @@ import numpy as np
 from rigidspin.analytic.spherical import sphere_attitude
 from rigidspin.special.hyp1f1 import hyp1f1
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _timing  # noqa: E402
 
-def best_time(fn, repeat=3, min_time=0.1):
-    best = np.inf
-    for _ in range(repeat):
-        n = 0
-        t0 = time.perf_counter()
-        while True:
-            fn()
-            n += 1
-            dt = time.perf_counter() - t0
-            if dt >= min_time:
-                break
-        best = min(best, dt / n)
-    return best
+best_time = functools.partial(_timing.best_time, repeat=3, min_time=0.1)
 
 
 def bench_hyp1f1():

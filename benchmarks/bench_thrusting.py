@@ -26,7 +26,8 @@ in the module docstrings were taken on a shared 2-core machine, +-30 %).
 from __future__ import annotations
 
 import argparse
-import time
+import sys
+from pathlib import Path
 
 import numpy as np
 
@@ -35,14 +36,13 @@ from rigidspin.analytic import thrusting
 from rigidspin.numerical import propagate
 from rigidspin.rotations import rotation_angle_between
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from _timing import best_time  # noqa: E402
+
 
 def best(fun, n=3):
-    out = np.inf
-    for _ in range(n):
-        t0 = time.perf_counter()
-        fun()
-        out = min(out, time.perf_counter() - t0)
-    return out
+    """Best single call of ``n``, seconds."""
+    return best_time(fun, repeat=n, min_time=0.0)
 
 
 def main(argv=None):

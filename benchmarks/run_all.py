@@ -22,6 +22,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 import _basilisk  # noqa: E402
+from _timing import best_time  # noqa: E402
 
 import rigidspin  # noqa: E402
 from rigidspin.batch import solve_batch  # noqa: E402
@@ -34,21 +35,6 @@ LINES: list[str] = []
 def say(s: str = "") -> None:
     print(s, flush=True)
     LINES.append(s)
-
-
-def best_time(fn, repeat: int = 5, min_time: float = 0.2) -> float:
-    """Best of ``repeat`` runs (each run loops until ``min_time``), seconds per call."""
-    best = np.inf
-    for _ in range(repeat):
-        n, t0 = 0, time.perf_counter()
-        while True:
-            fn()
-            n += 1
-            el = time.perf_counter() - t0
-            if el >= min_time:
-                break
-        best = min(best, el / n)
-    return best
 
 
 def peak_mib(fn) -> float:
