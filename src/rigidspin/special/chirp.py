@@ -70,7 +70,9 @@ from functools import lru_cache
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
+from scipy.special import roots_genlaguerre as _sp_roots_genlaguerre
 from scipy.special import roots_laguerre as _sp_roots_laguerre
+from scipy.special import roots_legendre as _sp_roots_legendre
 from scipy.special import wofz as _sp_wofz
 
 from .fresnel import fresnel_e, fresnel_e_boersma
@@ -675,9 +677,7 @@ def _chirp_int_j0_loop(x, lam, mu, rho):
 @lru_cache(maxsize=8)
 def _lag_gen(n: int, alpha: float) -> tuple[NDArray, NDArray]:
     """Generalised Gauss-Laguerre nodes and weights (weight z^alpha e^{-z} on [0, inf))."""
-    from scipy.special import roots_genlaguerre
-
-    return roots_genlaguerre(n, alpha)
+    return _sp_roots_genlaguerre(n, alpha)
 
 
 def _t_sd(x, X, lam, b, p):
@@ -734,9 +734,7 @@ def _gl_psi(n: int) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     ``scipy.special.roots_legendre`` (accurate to rounding for the n <= 96 used);
     ``cos^2 psi = (1 - sin(pi t/2))/2`` with ``psi = pi (t + 1)/4`` avoids forming psi near pi/2.
     """
-    from scipy.special import roots_legendre
-
-    t, w = roots_legendre(n)
+    t, w = _sp_roots_legendre(n)
     sin_psi = np.sin(0.25 * np.pi * (t + 1.0))
     cos_psi = np.cos(0.25 * np.pi * (t + 1.0))
     cos2 = 0.5 * (1.0 - np.sin(0.5 * np.pi * t))
@@ -794,7 +792,8 @@ def _f0_minus_one(z: NDArray) -> NDArray[np.complex128]:
     """``F_0(z) - 1 = int_0^1 (e^{-i z t^2} - 1) dt``: series ``sum_{k>=1} (-iz)^k/(k! (2k+1))`` for |z| <= 1."""
     z = np.asarray(z, dtype=float)
     small = np.abs(z) <= 1.0
-    out = _Fn(np.where(small, 2.0, z), 0) - 1.0
+    out = np.empty(z.shape, dtype=complex)
+    out[~small] = _Fn(z[~small], 0) - 1.0
     if np.any(small):
         iz = -1j * z[small]
         term = iz
