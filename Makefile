@@ -32,5 +32,9 @@ bench: $(STAMP_TEST)
 	-$(PY) -m pip install --quiet -e ".[bench]"  # Basilisk, optional: skipped in the table if it fails
 	$(PY) benchmarks/run_all.py
 
+lint: $(STAMP_TEST)
+	$(PY) -m pip install --quiet ruff
+	$(PY) -m ruff check src tests benchmarks scripts
+
 clean:
 	rm -rf $(VENV) build dist .pytest_cache

@@ -22,6 +22,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 import _basilisk  # noqa: E402
+import _floor  # noqa: E402
 from _timing import best_time  # noqa: E402
 
 import rigidspin  # noqa: E402
@@ -89,8 +90,8 @@ def fmt_err(e: dict[str, float]) -> str:
     return s
 
 
-def matched(name: str, case, method: str, floor: dict[str, float]) -> None:
-    """Time ``method`` and the integrators tuned to its accuracy.
+def matched(name: str, case, method: str, floor: dict[str, float]) -> dict[str, float]:
+    """Time ``method`` and the integrators tuned to its accuracy; returns the seconds of each.
 
     The accuracy target is the analytic method's own error against DOP853 at
     rtol 1e-13 (raised to ``floor``). For an exact method the integrators'
@@ -132,6 +133,31 @@ def matched(name: str, case, method: str, floor: dict[str, float]) -> None:
     for n, t, r in rows:
         say(f"| {n} | {t * 1e3:.3f} ms | {r:.1f}x |")
     say(f"\npeak Python memory: analytic {mem:.2f} MiB, DOP853 {mem_d:.2f} MiB")
+    return {n: t for n, t, _ in rows}
+
+
+def floor(galileo: dict[str, float], n_times: int) -> None:
+    """Issue 7's Galileo goals as a budget per output time, against a compiled floor (``_floor.py``)."""
+    say("\n### Galileo goals against a compiled floor (lower bound, see benchmarks/_floor.py)\n")
+    fr = _floor.fresnel_ns()
+    j0 = _floor.j0_ns()
+    parts = f"{_floor.N_FRESNEL} x scipy `fresnel` {fr:.0f} ns"
+    total = _floor.N_FRESNEL * fr
+    if j0 is None:
+        parts += "; J_0 not timed (numba not installed: pip install -e '.[bench]')"
+    else:
+        parts += (f" + {_floor.N_J0} x compiled 16-point J_0 {j0[0]:.0f} ns "
+                  f"(relative difference from j0_array {j0[1]:.0e})")
+        total += _floor.N_J0 * j0[0]
+    say(f"floor per output time: {parts} = {total:.0f} ns (Eq. 84's integrals, N, the estimate left out)")
+    say("\n| goal | budget per output time | floor / budget |\n|---|---|---|")
+    goals = [("DOP853", 100.0, galileo.get("DOP853")), ("Basilisk RK4", 20.0, galileo.get("Basilisk RK4"))]
+    for name, factor, t in goals:
+        if t is not None:
+            budget = t / factor / n_times * 1e9
+            say(f"| >= {factor:.0f}x {name} ({t * 1e3:.1f} ms) | {budget:.0f} ns | {total / budget:.1f} |")
+    # a batch case evaluates at tau0 and at the final tau: two points
+    say(f"| <= 2 us per batch case (2 points each) | 1000 ns | {2 * total / 1000:.1f} |")
 
 
 def horizon() -> None:
@@ -179,11 +205,12 @@ def main() -> None:
         f"Python {platform.python_version()}, numpy {np.__version__})")
     g = rigidspin.example("galileo-spinup")
     g = g.replace(t=np.linspace(0, g.t[-1], 1000))
-    matched("Galileo spin-up, 1,000 output times (Beck & Longuski zero-order)", g, "zero-order", {})
+    gal = matched("Galileo spin-up, 1,000 output times (Beck & Longuski zero-order)", g, "zero-order", {})
     r2 = rigidspin.example("romano-theorem2")
     r2 = r2.replace(t=np.linspace(0, r2.t[-1], 1000))
     matched("Romano Theorem 2, 1,000 output times over 100 revolutions", r2, "exact",
             {"attitude": 1e-10, "omega": 1e-12 * float(np.max(np.abs(rigidspin.solve(r2).omega)))})
+    floor(gal, len(g.t))
     horizon()
     batch()
     (HERE / "results.md").write_text("\n".join(LINES) + "\n")
