@@ -250,20 +250,6 @@ def test_theorem5_huge_t_against_mpmath(t):
     assert rotation_angle_between(R, R_ref) <= 2e-15 * RAD
 
 
-def test_reduce_2pi_against_mpmath():
-    rng = np.random.default_rng(7)
-    hi = rng.uniform(-1, 1, size=200) * 10.0 ** rng.uniform(-3, 15, size=200)
-    lo = hi * EPS * rng.uniform(-0.5, 0.5, size=200)
-    red = ax._reduce_2pi(hi, lo)
-    mp.mp.dps = 50
-    for h, l, r in zip(hi, lo, red, strict=True):
-        x = mp.mpf(float(h)) + mp.mpf(float(l))
-        d = mp.fmod(x - mp.mpf(float(r)), 2 * mp.pi)
-        d = min(abs(d), 2 * mp.pi - abs(d))
-        assert d <= 1e-15
-        assert abs(r) <= np.pi + 1e-15
-
-
 def test_theorem5_angular_momentum_conserved_at_large_t():
     """Inertial h = R_NB diag(I, I, I3) omega is constant (Romano Eq. 61)."""
     rng = np.random.default_rng(8)

@@ -326,3 +326,24 @@ def test_sweep_random_cases():
         ref = _ref(t, 1.0, wd, w0, R0)
         worst = max(worst, rotation_angle_between(R, ref.R_NB).max())
     assert worst <= 1e-10
+
+
+@pytest.mark.parametrize(
+    "omega0, omega_dot",
+    [
+        ([0.3, 0.1, 0.5], [0.05, 0.0, 0.1]),  # general: Landau-Zener / adiabatic phases
+        ([0.0, 0.0, 0.5], [0.0, 0.0, 0.1]),  # rate along the torque: r0 t + U t^2 / 2
+        ([0.3, 0.1, 0.5], [0.0, 0.0, 0.0]),  # torque-free: |omega0| t
+    ],
+)
+def test_unresolvable_phase_is_refused(omega0, omega_dot):
+    """Past 2**52 rad of phase one ulp of t turns the body by ~1 rad: a ValueError, not a number."""
+    U = np.linalg.norm(omega_dot)
+    w = np.linalg.norm(omega0)
+    # a t whose phase (|omega0| t + U t^2 / 2) is ~1e17 rad, and one at ~1e14 rad that still works
+    big = 1e17 / w if U == 0 else np.sqrt(2e17 / U)
+    ok = 1e14 / w if U == 0 else np.sqrt(2e14 / U)
+    with pytest.raises(ValueError, match="too large for the attitude"):
+        sphere_attitude([0.0, big], omega0, omega_dot)
+    R = sphere_attitude([0.0, ok], omega0, omega_dot)
+    assert orthonormality_error(R[-1]) <= 1e-14

@@ -48,7 +48,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..rotations import axis_angle_dcm, orthonormality_error
-from ..special.eft import quick_two_sum as _quick_two_sum
+from ..special.eft import dd_add, dd_div, dd_mul, dd_sqrt, reduce_2pi
 from ..special.eft import two_prod as _two_prod
 from ..special.eft import two_sum as _two_sum
 from ._common import as_times
@@ -67,66 +67,9 @@ __all__ = [
 
 THEOREMS = ("theorem2", "theorem3", "theorem4", "theorem5")
 
-# ---------------------------------------------------------------------------
-# double-double helpers (error-free transformations; Dekker 1971, Knuth)
-# ---------------------------------------------------------------------------
-
-_TWO_PI = 6.283185307179586  # 2 pi rounded to double
-_TWO_PI_D1 = 2.4492935982947064e-16  # 2 pi - _TWO_PI, rounded
-_TWO_PI_D2 = -5.989539619436679e-33  # 2 pi - _TWO_PI - _TWO_PI_D1, rounded
-_MAX_PHASE = 2.0**52  # rad; beyond, the multiple of 2 pi is no longer an exact double
-
-
-def _dd_add(a, b):
-    s, e = _two_sum(a[0], b[0])
-    return _quick_two_sum(s, e + (a[1] + b[1]))
-
-
-def _dd_mul(a, b):
-    p, e = _two_prod(a[0], b[0])
-    return _quick_two_sum(p, e + (a[0] * b[1] + a[1] * b[0]))
-
-
-def _dd_div(a, b):
-    q1 = a[0] / b[0]
-    p, e = _two_prod(q1, b[0])
-    rem = (((a[0] - p) - e) + a[1] - q1 * b[1]) / b[0]
-    return _quick_two_sum(q1, rem)
-
-
-def _dd_sqrt(a):
-    x = np.sqrt(a[0])
-    if x == 0.0:
-        return 0.0, 0.0
-    p, e = _two_prod(x, x)
-    return _quick_two_sum(x, (((a[0] - p) - e) + a[1]) / (2.0 * x))
-
-
 def _dd(x):
+    """A double as a double-double pair (the ``dd_*`` helpers of :mod:`rigidspin.special.eft`)."""
     return float(x), 0.0
-
-
-def _reduce_2pi(hi, lo):
-    """``hi + lo`` reduced modulo 2 pi into about ``[-pi, pi]``, absolute error ~1e-16.
-
-    ``np.fmod`` by the double ``_TWO_PI`` is exact; the integer multiple ``n``
-    then still owes ``n (2 pi - _TWO_PI)``, an error-free product with the
-    two-part remainder of 2 pi. Valid while ``n < 2**52`` (``|hi| < 2.8e16``).
-    """
-    hi = np.asarray(hi, dtype=float)
-    lo = np.asarray(lo, dtype=float)
-    big = np.abs(hi).max(initial=0.0)
-    if not big < _MAX_PHASE:
-        raise ValueError(
-            f"phase angle {big:.3g} rad exceeds {_MAX_PHASE:.3g} rad: t is too large for the "
-            "attitude to be resolved in double precision"
-        )
-    r1 = np.fmod(hi, _TWO_PI)  # exact
-    n = np.rint((hi - r1) / _TWO_PI)  # hi = n * _TWO_PI + r1
-    p, e = _two_prod(n, _TWO_PI_D1)
-    r = ((r1 - p) - (e + n * _TWO_PI_D2)) + lo
-    k = np.rint(r / _TWO_PI)
-    return (r - k * _TWO_PI) - k * _TWO_PI_D1
 
 
 # ---------------------------------------------------------------------------
@@ -180,7 +123,7 @@ def _rot_z(c, s):
 
 def _spin_ratio(I, I3):
     """``(I - I3)/I`` in double-double: ``omega_e = (I - I3)/I r`` (Romano Eq. 51)."""
-    return _dd_div(_two_sum(I, -I3), _dd(I))
+    return dd_div(_two_sum(I, -I3), _dd(I))
 
 
 def _body_from_sphere(f_red, pbar, qbar, r, R_NS):
@@ -253,10 +196,10 @@ def theorem2(
     # Romano Eq. 41 / 46: f = A (I3/I r0 t + U3/2 t^2), A = (I - I3)/I3,
     # written f = (I - I3)/I (r0 t + m3/(2 I3) t^2), evaluated in double-double.
     k = _spin_ratio(I, I3)
-    half_m3_over_I3 = _dd_div(_dd(M3), _dd(2.0 * I3))
-    g = _dd_add(_two_prod(r0, tt), _dd_mul(half_m3_over_I3, _two_prod(tt, tt)))
-    f = _dd_mul(k, g)
-    f_red = _reduce_2pi(*f)
+    half_m3_over_I3 = dd_div(_dd(M3), _dd(2.0 * I3))
+    g = dd_add(_two_prod(r0, tt), dd_mul(half_m3_over_I3, _two_prod(tt, tt)))
+    f = dd_mul(k, g)
+    f_red = reduce_2pi(*f)
     # Romano Eq. 39: r = r0 + I/I3 U3 t = r0 + M3/I3 t; (pbar, qbar) = (p0, q0) (Eq. 44)
     r = r0 + (M3 / I3) * tt
     omega, R = _body_from_sphere(f_red, p0, q0, r, R_NS)
@@ -330,8 +273,8 @@ def theorem3(
     omega_s0 = np.array([p0, q0, I3 / I * r0])
     R_NS = _sphere(tt, omega_s0, np.array([u1, u2, 0.0]), R0)
     # Romano Eq. 50-52: f = omega_e t, omega_e = (I - I3)/I r0 (double-double)
-    omega_e = _dd_mul(_spin_ratio(I, I3), _dd(r0))
-    f_red = _reduce_2pi(*_dd_mul(omega_e, (tt, np.zeros_like(tt))))
+    omega_e = dd_mul(_spin_ratio(I, I3), _dd(r0))
+    f_red = reduce_2pi(*dd_mul(omega_e, (tt, np.zeros_like(tt))))
     pbar = p0 + u1 * tt
     qbar = q0 + u2 * tt
     # Romano Eq. 47: r = r0
@@ -440,22 +383,22 @@ def theorem5(
     R0 = _rot0(R0)
     zero = np.zeros_like(tt)
     # Romano Eq. 32: S omega_SN(0) = [p0, q0, I3/I r0], constant (Eq. 61: h = h0)
-    rbar = _dd_div(_two_prod(I3, r0), _dd(I))
+    rbar = dd_div(_two_prod(I3, r0), _dd(I))
     wbar = np.array([p0, q0, rbar[0]])
     # Romano Eq. 63: phi = |S omega_SN(0)| t, |.| in double-double
-    n2 = _dd_add(_dd_add(_two_prod(p0, p0), _two_prod(q0, q0)), _dd_mul(rbar, rbar))
-    nrm = _dd_sqrt(n2)
+    n2 = dd_add(dd_add(_two_prod(p0, p0), _two_prod(q0, q0)), dd_mul(rbar, rbar))
+    nrm = dd_sqrt(n2)
     if nrm[0] > 0.0:
         a = wbar / nrm[0]  # Romano Eq. 64
-        phi = _reduce_2pi(*_dd_mul(nrm, (tt, zero)))
+        phi = reduce_2pi(*dd_mul(nrm, (tt, zero)))
         # Romano Eq. 62 (R_SN = rot(a, -phi) R_SN(0)) transposed:
         # R_NS(t) = R_NS(0) rot(a, phi), with R_NS(0) = R_NB(0) = R0 (Assumptions 1)
         R_NS = R0 @ axis_angle_dcm(a, phi)
     else:
         R_NS = np.broadcast_to(R0, tt.shape + (3, 3))
     # Romano Eq. 58 / 60: omega_e = (I - I3)/I r0, f = omega_e t (double-double)
-    omega_e = _dd_mul(_spin_ratio(I, I3), _dd(r0))
-    f_red = _reduce_2pi(*_dd_mul(omega_e, (tt, zero)))
+    omega_e = dd_mul(_spin_ratio(I, I3), _dd(r0))
+    f_red = reduce_2pi(*dd_mul(omega_e, (tt, zero)))
     omega, R = _body_from_sphere(f_red, p0, q0, np.full_like(tt, r0), R_NS)
     return _out(omega, R, scalar)
 

@@ -61,6 +61,10 @@ Two exact representations of the same solution, switched at
   ``(1/2) int |omega| dt`` (closed form, evaluated in double-double or in a
   cancellation-free difference form that tends to ``|omega0| t / 2`` as U -> 0)
   plus polynomial corrections in C.  Cost O(1) per time, any horizon.
+  Phases are reduced modulo 2 pi by :func:`rigidspin.special.eft.reduce_2pi`
+  (double-double, shared with the axisymmetric module); a phase of
+  ``2**52`` rad (4.5e15) or more is refused with ValueError, since there one
+  rounding step of ``t`` turns the body by about a radian.
 
 * Limits: ``|gamma| = 0`` (rate along the torque: rotation about u by
   ``r0 t + U t^2/2``, elementary); ``U t^2/2 <= 2^-54`` rad
@@ -97,6 +101,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..rotations import axis_angle_dcm, dcm_from_quaternion
+from ..special.eft import dd_add, dd_div, dd_mul, dd_sqrt, reduce_2pi
 from ..special.eft import two_prod as _two_prod
 from ..special.eft import two_sum as _two_sum
 from ._common import as_times
@@ -118,102 +123,51 @@ TORQUE_FREE_THRESHOLD = 2.0**-54
 # --------------------------------------------------------------------------
 
 
-def _dd_add(ah, al, bh, bl):
-    s, e = _two_sum(ah, bh)
-    e = e + al + bl
-    return _two_sum(s, e)
-
-
-def _dd_mul(ah, al, bh, bl):
-    p, e = _two_prod(ah, bh)
-    e = e + (ah * bl + al * bh)
-    return _two_sum(p, e)
-
-
-def _dd_div_d(ah, al, b):
-    q1 = ah / b
-    p, e = _two_prod(q1, b)
-    r = ((ah - p) - e + al) / b
-    return _two_sum(q1, r)
-
-
-def _dd_sqrt(ah, al):
-    """sqrt of a positive double-double (one Newton step)."""
-    e0 = np.sqrt(ah)
-    p, pe = _two_prod(e0, e0)
-    corr = ((ah - p) - pe + al) / (2.0 * np.where(e0 == 0, 1.0, e0))
-    return _two_sum(e0, np.where(e0 == 0, 0.0, corr))
-
-
 _LN2_HI = 0.6931471805599453
 _LN2_LO = 2.3190468138462996e-17
 
 
-def _dd_exp_small(rh, rl):
-    """exp(r) for |r| <= 0.36 in double-double: exp(r/256) by 9 Taylor terms
+def _dd_exp_small(r):
+    """exp(r) for a double-double ``r``, ``|r| <= 0.36``: exp(r/256) by 9 Taylor terms
     (remainder < 1e-35), then squared 8 times."""
-    rh, rl = rh / 256.0, rl / 256.0  # exact
-    th, tl = np.ones_like(rh), np.zeros_like(rh)
+    r = (r[0] / 256.0, r[1] / 256.0)  # exact
+    t = (np.ones_like(r[0]), np.zeros_like(r[0]))
     for n in range(9, 0, -1):
-        th, tl = _dd_mul(th, tl, rh, rl)
-        th, tl = _dd_div_d(th, tl, float(n))
-        th, tl = _dd_add(th, tl, 1.0, 0.0)
+        t = dd_add(dd_div(dd_mul(t, r), (float(n), 0.0)), (1.0, 0.0))
     for _ in range(8):
-        th, tl = _dd_mul(th, tl, th, tl)
-    return th, tl
+        t = dd_mul(t, t)
+    return t
 
 
-def _dd_log(vh, vl):
+def _dd_log(v):
     """ln of a positive double-double: Newton on exp, l = l0 + (v - e^l0) e^-l0."""
-    l0 = np.log(vh)
+    l0 = np.log(v[0])
     n = np.round(l0 / _LN2_HI)
     # r = l0 - n ln2 (double-double)
     p, pe = _two_prod(n, _LN2_HI)
     rh, rl = _two_sum(l0, -p)
-    rh, rl = _two_sum(rh, rl - pe - n * _LN2_LO)
-    eh, el = _dd_exp_small(rh, rl)
+    eh, el = _dd_exp_small(_two_sum(rh, rl - pe - n * _LN2_LO))
     eh, el = np.ldexp(eh, n.astype(int)), np.ldexp(el, n.astype(int))
-    dh, dl = _dd_add(vh, vl, -eh, -el)
+    dh, dl = dd_add(v, (-eh, -el))
     return _two_sum(l0, (dh + dl) / eh)
 
 
-def _dd_asinh_over(sh, sl, g):
-    """asinh(s/g) for s = sh + sl, g > 0, in double-double."""
-    neg = sh < 0
-    sh, sl = np.where(neg, -sh, sh), np.where(neg, -sl, sl)
-    yh, yl = _dd_div_d(sh, sl, g)
-    qh, ql = _dd_mul(yh, yl, yh, yl)
-    qh, ql = _dd_add(qh, ql, 1.0, 0.0)
-    rh, rl = _dd_sqrt(qh, ql)
-    vh, vl = _dd_add(yh, yl, rh, rl)
-    ah, al = _dd_log(vh, vl)
+def _dd_asinh_over(s, g):
+    """asinh(s/g) for a double-double ``s`` and a double ``g > 0``."""
+    neg = s[0] < 0
+    s = (np.where(neg, -s[0], s[0]), np.where(neg, -s[1], s[1]))
+    y = dd_div(s, (g, 0.0))
+    r = dd_sqrt(dd_add(dd_mul(y, y), (1.0, 0.0)))
+    ah, al = _dd_log(dd_add(y, r))
     # small y: ln(1 + y + ...) keeps relative accuracy via the dd sum
     return np.where(neg, -ah, ah), np.where(neg, -al, al)
 
 
-def _dd_F(sh, sl, g):
-    """2 F(s) = s E + g^2 asinh(s/g), E = sqrt(s^2 + g^2), in double-double."""
-    qh, ql = _dd_mul(sh, sl, sh, sl)
-    g2h, g2l = _two_prod(g, g)
-    qh, ql = _dd_add(qh, ql, g2h, g2l)
-    Eh, El = _dd_sqrt(qh, ql)
-    ph, pl = _dd_mul(sh, sl, Eh, El)
-    ah, al = _dd_asinh_over(sh, sl, g)
-    bh, bl = _dd_mul(ah, al, g2h, g2l)
-    return _dd_add(ph, pl, bh, bl)
-
-
-# 2 pi = _C_HI + _C_LO to ~1e-32 (_C_LO = 2 pi - fl(2 pi), from mpmath at 40 digits)
-_C_HI = _TWO_PI
-_C_LO = 2.4492935982947064e-16
-
-
-def _reduce_phase(hi, lo):
-    """(hi + lo) mod 2 pi, to ~1e-16 absolute for |hi| up to ~1e30."""
-    n = np.round(hi / _TWO_PI)
-    p1, e1 = _two_prod(n, _C_HI)  # exact: n * C_HI = p1 + e1
-    r, er = _two_sum(hi, -p1)
-    return r + (lo + er - e1 - n * _C_LO)
+def _dd_F(s, g):
+    """2 F(s) = s E + g^2 asinh(s/g), E = sqrt(s^2 + g^2), for a double-double ``s``."""
+    g2 = _two_prod(g, g)
+    E = dd_sqrt(dd_add(dd_mul(s, s), g2))
+    return dd_add(dd_mul(s, E), dd_mul(_dd_asinh_over(s, g), g2))
 
 
 # --------------------------------------------------------------------------
@@ -419,7 +373,7 @@ class _Chi:
 
     def _offset(self, s_hi, s_lo):
         ah, al, _ = self._anchor
-        dh, dl = _dd_add(s_hi, s_lo, -ah, -al)
+        dh, dl = dd_add((s_hi, s_lo), (-ah, -al))
         return (dh + dl) / self.sq
 
     def F_at(self, s_hi, s_lo):
@@ -434,9 +388,9 @@ class _Chi:
         for sel in (pos, neg):
             if np.any(sel):
                 # Theta = s^2/(4U) + mu ln|x|, reduced mod 2 pi in double-double
-                qh, ql = _dd_mul(s_hi[sel], s_lo[sel], s_hi[sel], s_lo[sel])
-                qh, ql = _dd_div_d(qh, ql, 4.0 * self.U)
-                th = _reduce_phase(*_dd_add(qh, ql, self.mu * np.log(np.abs(x[sel])), 0.0))
+                ss = (s_hi[sel], s_lo[sel])
+                q = dd_div(dd_mul(ss, ss), (4.0 * self.U, 0.0))
+                th = reduce_2pi(*dd_add(q, (self.mu * np.log(np.abs(x[sel])), 0.0)))
                 out[sel] = _asym_fund(x[sel], self.k, self.nt, th)
         if np.any(neg):
             out[neg] = out[neg] @ self._N
@@ -589,7 +543,7 @@ def _propagator_adiabatic(t, r0, g, U):
     """W_chi(t) = F(x1) F(x0)^-1 from the adiabatic solution (k >= _K_ADIABATIC)."""
     k = g / np.sqrt(U)
     ph, pl = _two_prod(U, t)
-    s_hi, s_lo = _dd_add(r0, 0.0, ph, pl)
+    s_hi, s_lo = dd_add((r0, 0.0), (ph, pl))
     M1, c1 = _adiabatic_frame(s_hi + s_lo, g, k)
     M0, c0 = _adiabatic_frame(np.array([r0]), g, k)
     # J = (F(s1) - F(s0)) / (2U): in double-double (accurate, smooth in t, so
@@ -604,10 +558,9 @@ def _propagator_adiabatic(t, r0, g, U):
     if np.any(use_dd):
         sh = np.append(s_hi[use_dd], r0)
         sl = np.append(s_lo[use_dd], 0.0)
-        fh, fl = _dd_F(sh, sl, g)
-        dh, dl = _dd_add(fh[:-1], fl[:-1], -fh[-1], -fl[-1])
-        dh, dl = _dd_div_d(dh, dl, 4.0 * U)
-        J_red[use_dd] = _reduce_phase(dh, dl)
+        fh, fl = _dd_F((sh, sl), g)
+        d = dd_div(dd_add((fh[:-1], fl[:-1]), (-fh[-1], -fl[-1])), (4.0 * U, 0.0))
+        J_red[use_dd] = reduce_2pi(*d)
     dphi = J_red + (c1 - c0[0])
     e = np.exp(1j * dphi)
     Dg = np.zeros(t.shape + (2, 2), complex)
@@ -693,7 +646,7 @@ def sphere_attitude(
         if wn == 0.0:
             E = np.broadcast_to(np.eye(3), (t1.size, 3, 3)).copy()
         else:
-            E = axis_angle_dcm(w0 / wn, _reduce_phase(*_two_prod(wn, t1)))
+            E = axis_angle_dcm(w0 / wn, reduce_2pi(*_two_prod(wn, t1)))
         R = R0m @ E
         return R[0] if scalar else R
     RKB = frame_K(wd)
@@ -704,8 +657,7 @@ def sphere_attitude(
     if g == 0.0:
         # omega parallel to the torque: rotation about u by r0 t + U t^2 / 2
         ph, pl = _two_prod(U, t1 * t1)
-        ang_h, ang_l = _dd_add(*_two_prod(r0, t1), 0.5 * ph, 0.5 * pl)
-        ang = _reduce_phase(ang_h, ang_l)
+        ang = reduce_2pi(*dd_add(_two_prod(r0, t1), (0.5 * ph, 0.5 * pl)))
         EK = axis_angle_dcm(np.array([0.0, 0.0, 1.0]), ang)
     else:
         sq = np.sqrt(U)
@@ -714,7 +666,7 @@ def sphere_attitude(
             Wchi = _propagator_adiabatic(t1, r0, g, U)
         else:
             ph, pl = _two_prod(U, np.append(t1, 0.0))
-            s_hi, s_lo = _dd_add(r0, 0.0, ph, pl)  # s = r0 + U t (last entry: t = 0)
+            s_hi, s_lo = dd_add((r0, 0.0), (ph, pl))  # s = r0 + U t (last entry: t = 0)
             chi = _Chi(k, U, s_hi, s_lo)
             Fall = chi.F_at(s_hi, s_lo)
             F1, F0 = Fall[:-1], Fall[-1]
