@@ -45,6 +45,15 @@ def test_galileo_zero_order_against_full_equations():
     assert d["attitude"] < 5e-3  # rad (small-angle kinematics)
     assert d["velocity"] < 1e-4  # m/s, against |v| ~ 1.1 m/s at 222 s
     assert tr.extra["error_bound_kind"]["omega"].startswith("bound")
+    # Cor. 4.1 grows like exp(L t): the summary says from when it exceeds |omega| itself
+    b = tr.error_bound["omega"]
+    size = np.linalg.norm(tr.omega, axis=1).max()
+    first = tr.t[np.argmax(b > size)]
+    assert b[0] < size < b[-1]
+    line = next(x for x in tr.summary().splitlines() if x.startswith("error bound on omega"))
+    assert f"larger than max |omega| = {size:.3g} rad/s from t = {first:.3g} s on" in line
+    line = next(x for x in tr.summary().splitlines() if x.startswith("error bound on attitude"))
+    assert "larger than" not in line
 
 
 def test_axisymmetric_zero_order_omega_is_exact_and_said_so():

@@ -180,6 +180,18 @@ class Trajectory:
             lines.append(line)
         return "\n".join(lines)
 
+    def _vacuous_note(self, key: str, bound: NDArray[np.float64], unit: str) -> str:
+        """Where a bound passes the size of the quantity it bounds (it then says nothing), or ''."""
+        scale = {"omega": self.omega, "velocity": self.velocity}.get(key)
+        if scale is None:
+            return ""
+        size = float(np.max(np.linalg.norm(scale, axis=-1)))
+        over = np.flatnonzero(np.asarray(bound) > size)
+        if not over.size:
+            return ""
+        return (f"; larger than max |{key}| = {size:.3g} {unit} from t = {self.t[over[0]]:.3g} s on, "
+                "so it says nothing there")
+
     def summary(self) -> str:
         """One paragraph: case, method, solution, exactness, bounds and warnings."""
         parts = ", ".join(self.exact_parts) if self.exact_parts else "none"
@@ -190,7 +202,9 @@ class Trajectory:
         units = {"omega": "rad/s", "attitude": "rad", "velocity": "m/s"}
         for k, v in self.error_bound.items():
             if v.size:
-                kind = f" ({kinds[k]})" if k in kinds else ""
+                kind = kinds.get(k, "")
+                kind += self._vacuous_note(k, v, units.get(k, ""))
+                kind = f" ({kind})" if kind else ""
                 s.append(f"error bound on {k}: max {np.max(v):.3g} {units.get(k, '')}{kind}")
         s += [f"warning: {w}" for w in self.warnings]
         return "\n".join(s)

@@ -216,7 +216,7 @@ def _run_zero_order(case: Case) -> Trajectory:
     omega = spinup.zero_order(*_args(case))  # T&L Eq. 6 (= Beck & Longuski Eq. 9)
     bound = spinup.zero_order_error_bound(*_args(case))  # T&L Cor. 4.1
     return _spinup_trajectory(case, "zero-order", "tsiotras1996.zero_order+beck1994", omega, bound,
-                              "bound (Tsiotras & Longuski Cor. 4.1)")
+                              "bound, Tsiotras & Longuski Cor. 4.1")
 
 
 def _run_first_order(case: Case) -> Trajectory:
