@@ -11,6 +11,7 @@ and written to ``benchmarks/results.md``.
 from __future__ import annotations
 
 import platform
+import subprocess
 import sys
 import time
 import tracemalloc
@@ -44,6 +45,49 @@ def peak_mib(fn) -> float:
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     return peak / 2**20
+
+
+# VmHWM (this process's own resident high-water mark) rather than getrusage's
+# ru_maxrss, which on Linux keeps the parent's peak across fork and exec.
+_RSS_CHILD = r"""
+import sys
+
+
+def hwm_kib():
+    with open("/proc/self/status") as f:
+        return next(int(x.split()[1]) for x in f if x.startswith("VmHWM:"))
+
+
+sys.path.insert(0, {here!r})
+import numpy as np
+import _basilisk
+import rigidspin
+from rigidspin.solve import numerical_reference
+if _basilisk.available():
+    import Basilisk.simulation.spacecraft, Basilisk.simulation.extForceTorque  # noqa: F401
+case = rigidspin.example({name!r})
+case = case.replace(t=np.linspace(0, case.t[-1], {n}))
+rigidspin.solve(case.replace(t=case.t[:2]), {method!r})  # lazy imports and small caches, not the work
+base = hwm_kib()
+{work}
+print((hwm_kib() - base) / 1024)
+"""
+
+
+def rss_mib(name: str, n: int, method: str, work: str) -> float | None:
+    """Rise of the peak resident set (MiB) while a fresh process runs ``work`` on an example case.
+
+    Counts what tracemalloc does not see (Basilisk's C++ state, scipy's
+    work arrays); the baseline is the same process after its imports and a
+    two-point warm-up solve. Coarse (pages the process already holds are
+    reused, so small work can show 0); None where /proc is missing.
+    """
+    code = _RSS_CHILD.format(here=str(HERE), name=name, n=n, method=method, work=work)
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    try:
+        return float(res.stdout.strip().splitlines()[-1])
+    except (IndexError, ValueError):
+        return None
 
 
 def errors(tr, ref) -> dict[str, float]:
@@ -90,7 +134,7 @@ def fmt_err(e: dict[str, float]) -> str:
     return s
 
 
-def matched(name: str, case, method: str, floor: dict[str, float]) -> dict[str, float]:
+def matched(name: str, case, method: str, floor: dict[str, float], example: str) -> dict[str, float]:
     """Time ``method`` and the integrators tuned to its accuracy; returns the seconds of each.
 
     The accuracy target is the analytic method's own error against DOP853 at
@@ -127,12 +171,20 @@ def matched(name: str, case, method: str, floor: dict[str, float]) -> dict[str, 
             rows.append(("Basilisk RK4", t_b, t_b / t_an))
     else:
         say("Basilisk: not installed (pip install -e '.[bench]')")
-    mem = peak_mib(lambda: rigidspin.solve(case, method))
-    mem_d = peak_mib(lambda: numerical_reference(case, rtol=rtol))
-    say("\n| method | time | ratio to analytic |\n|---|---|---|")
-    for n, t, r in rows:
-        say(f"| {n} | {t * 1e3:.3f} ms | {r:.1f}x |")
-    say(f"\npeak Python memory: analytic {mem:.2f} MiB, DOP853 {mem_d:.2f} MiB")
+    mem = {"analytic": peak_mib(lambda: rigidspin.solve(case, method)),
+           "DOP853": peak_mib(lambda: numerical_reference(case, rtol=rtol))}
+    n = len(case.t)
+    works = {"analytic": f"rigidspin.solve(case, {method!r})",
+             "DOP853": f"numerical_reference(case, rtol={rtol!r})"}
+    if len(rows) > 2:
+        works["Basilisk RK4"] = f"_basilisk.run(case, {dt!r}, sample_every=case.t[-1] / {n})"
+    rss = {k: rss_mib(example, n, method, w) for k, w in works.items()}
+    say("\n| method | time | ratio to analytic | peak Python memory (tracemalloc) | peak RSS rise |\n"
+        "|---|---|---|---|---|")
+    for k, t, r in rows:
+        py = f"{mem[k]:.2f} MiB" if k in mem else "(C++, not seen)"
+        rs = f"{rss[k]:.1f} MiB" if rss.get(k) is not None else "n/a"
+        say(f"| {k} | {t * 1e3:.3f} ms | {r:.1f}x | {py} | {rs} |")
     return {n: t for n, t, _ in rows}
 
 
@@ -195,7 +247,10 @@ def batch() -> None:
         t0 = time.perf_counter()
         b = solve_batch(case, "zero-order", inertia=inertia, torque=torque, omega0=omega0, t=case.t[-1:])
         el = time.perf_counter() - t0
-        say(f"- K = {K:>9,}: {el:.2f} s, {el / K * 1e6:.2f} us per case, {int(b.ok.sum())} ok ({b.solution})")
+        mem = peak_mib(lambda: solve_batch(case, "zero-order", inertia=inertia, torque=torque, omega0=omega0,
+                                           t=case.t[-1:]))
+        say(f"- K = {K:>9,}: {el:.2f} s, {el / K * 1e6:.2f} us per case, {int(b.ok.sum())} ok ({b.solution}); "
+            f"peak Python memory {mem:.0f} MiB ({mem * 2**20 / K:.0f} bytes per case)")
         if el > 60:
             break
 
@@ -205,11 +260,13 @@ def main() -> None:
         f"Python {platform.python_version()}, numpy {np.__version__})")
     g = rigidspin.example("galileo-spinup")
     g = g.replace(t=np.linspace(0, g.t[-1], 1000))
-    gal = matched("Galileo spin-up, 1,000 output times (Beck & Longuski zero-order)", g, "zero-order", {})
+    gal = matched("Galileo spin-up, 1,000 output times (Beck & Longuski zero-order)", g, "zero-order", {},
+                  "galileo-spinup")
     r2 = rigidspin.example("romano-theorem2")
     r2 = r2.replace(t=np.linspace(0, r2.t[-1], 1000))
     matched("Romano Theorem 2, 1,000 output times over 100 revolutions", r2, "exact",
-            {"attitude": 1e-10, "omega": 1e-12 * float(np.max(np.abs(rigidspin.solve(r2).omega)))})
+            {"attitude": 1e-10, "omega": 1e-12 * float(np.max(np.abs(rigidspin.solve(r2).omega)))},
+            "romano-theorem2")
     floor(gal, len(g.t))
     horizon()
     batch()
