@@ -58,3 +58,41 @@ def test_disperse_cli(tmp_path, capsys):
     spec.write_text('samples = 6\n')
     assert main(["disperse", "romano-theorem5", "--dispersion", str(spec), "-o", str(out)]) == 2
     assert "dispersion.vary: is required" in capsys.readouterr().err
+
+
+def test_disperse_cli_failed_samples_seed_and_csv(tmp_path, capsys):
+    """Every sample failing exits 1 and says why; failed rows are NaN in the CSV; the seed is kept."""
+    spec = tmp_path / "d.toml"
+    # dispersing I1, I2 of an axisymmetric case breaks Romano's I1 = I2 in every sample
+    spec.write_text('samples = 5\nseed = 3\n[vary]\ninertia = { sigma = [1.0, 1.0, 0.0] }\n')
+    out = tmp_path / "o.csv"
+    assert main(["disperse", "romano-theorem2", "--method", "auto", "--dispersion", str(spec), "-o", str(out),
+                 "--quiet"]) == 1
+    cap = capsys.readouterr()
+    assert "5 failed, seed 3" in cap.out
+    assert "5 samples failed; the first, sample 0: romano2008.theorem2 does not apply" in cap.err
+    assert "every sample failed (auto chose exact on the nominal case" in cap.err
+    rows = np.loadtxt(out, delimiter=",", skiprows=1)
+    assert rows.shape == (5, 9) and np.all(rows[:, 1] == 0) and np.all(np.isnan(rows[:, 2:]))
+    # some failing, some not: exit 0, the CSV has numbers for the good rows
+    spec.write_text('samples = 40\nseed = 4\n[vary]\nmass = { sigma = 3000.0 }\n')
+    out = tmp_path / "g.csv"
+    assert main(["disperse", "galileo-spinup", "--dispersion", str(spec), "--final", "-o", str(out), "--quiet"]) == 0
+    rows = np.loadtxt(out, delimiter=",", skiprows=1)
+    ok = rows[:, 1] == 1
+    assert 0 < ok.sum() < 40  # about a quarter of the masses are drawn negative
+    assert np.all(np.isfinite(rows[ok, 2:])) and np.all(np.isnan(rows[~ok, 2:]))
+    assert "samples failed; the first, sample" in capsys.readouterr().err
+    # no seed: one is drawn, printed and stored, and reproduces the run
+    spec.write_text('samples = 3\n[vary]\nomega0 = { sigma = [0.001, 0.001, 0.0] }\n')
+    out = tmp_path / "s.npz"
+    assert main(["disperse", "romano-theorem5", "--dispersion", str(spec), "--final", "-o", str(out), "--quiet"]) == 0
+    seed = int(np.load(out)["seed"])
+    assert f"seed {seed};" in capsys.readouterr().out
+    spec.write_text(f'samples = 3\nseed = {seed}\n[vary]\nomega0 = {{ sigma = [0.001, 0.001, 0.0] }}\n')
+    out2 = tmp_path / "s2.npz"
+    assert main(["disperse", "romano-theorem5", "--dispersion", str(spec), "--final", "-o", str(out2), "--quiet"]) == 0
+    assert np.array_equal(np.load(out)["param_omega0"], np.load(out2)["param_omega0"])
+    spec.write_text('samples = 3\nseed = -1\n[vary]\nomega0 = { sigma = [0.001, 0.001, 0.0] }\n')
+    assert main(["disperse", "romano-theorem5", "--dispersion", str(spec), "-o", str(out2), "--quiet"]) == 2
+    assert "dispersion.seed: must be an integer >= 0" in capsys.readouterr().err

@@ -87,3 +87,19 @@ def test_plot_compare_plot_and_demo(tmp_path, capsys, monkeypatch):
     assert "galileo-spinup" in out
     assert "figure written to" in out
     assert (tmp_path / "rigidspin-demo.png").stat().st_size > 10_000
+
+
+def test_numerical_horizon_refused_and_interrupt_is_clean(tmp_path, capsys, monkeypatch):
+    case = tmp_path / "a.toml"
+    case.write_text("[body]\ninertia = [50.0, 40.0, 30.0]\n[initial]\nomega = [0.1, 0.0, 1.0]\n"
+                    "[time]\nstop = 1e12\nnum = 3\n")
+    assert main(["solve", str(case)]) == 2  # auto: no closed form, and integration would never end
+    err = capsys.readouterr().err
+    assert err.startswith("rigidspin: error: numerical integration to t = 1e+12 s") and "Traceback" not in err
+
+    def interrupted(*_a, **_k):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr("rigidspin.cli.solve", interrupted)
+    assert main(["solve", "romano-theorem5"]) == 130
+    assert capsys.readouterr().err == "rigidspin: interrupted\n"

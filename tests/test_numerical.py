@@ -125,3 +125,13 @@ def test_bad_arguments():
         propagate([0, 1], [1, 1, 1], [0, 0, 1], model="magic")
     with pytest.raises(ValueError):
         propagate([-1, 1], [1, 1, 1], [0, 0, 1])
+
+
+def test_horizon_beyond_the_revolution_limit_is_refused():
+    # |omega| <= (|I omega0| + |M| T) / min(I) = 1 rad/s: 1e7 s is ~1.6e6 revolutions
+    with pytest.raises(ValueError, match=r"would cover up to 1.6e\+06 revolutions .* limit of 1e\+06"):
+        propagate([0.0, 1e7], [50.0, 40.0, 30.0], [0.0, 0.0, 1.0])
+    p = propagate([0.0, 10.0], [50.0, 40.0, 30.0], [0.0, 0.0, 1.0], max_revolutions=2.0)
+    assert p.omega.shape == (2, 3)
+    with pytest.raises(ValueError, match="revolutions"):
+        propagate([0.0, 13.0], [50.0, 40.0, 30.0], [0.0, 0.0, 1.0], max_revolutions=2.0)

@@ -59,8 +59,11 @@ class Batch:
     def ok(self) -> NDArray[np.bool_]:
         return np.array([not e for e in self.errors])
 
-    def to_npz(self, path: str) -> None:
+    def to_npz(self, path: str, seed: int | None = None) -> None:
+        """Write every array (and ``seed``, the dispersion's seed, when given) to a ``.npz`` file."""
         arrays: dict[str, Any] = {"t": self.t, "omega": self.omega, "R_NB": self.R_NB, "ok": self.ok}
+        if seed is not None:
+            arrays["seed"] = np.int64(seed)
         if self.velocity is not None:
             arrays["velocity"] = self.velocity
         arrays.update({f"param_{k}": v for k, v in self.params.items()})

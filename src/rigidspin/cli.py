@@ -8,6 +8,7 @@ shipped example (``rigidspin examples`` lists them). Bad input prints one line
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -153,24 +154,44 @@ def _cmd_disperse(a: argparse.Namespace) -> int:
         raise CaseError(f"dispersion: unknown key {sorted(unknown)[0]}; allowed: samples, seed, vary")
     if "vary" not in spec:
         raise CaseError("dispersion.vary: is required (a table of fields to disperse)")
-    params = dispersion(case, spec["vary"], spec.get("samples", 1000), spec.get("seed"))
+    seed = spec.get("seed")
+    if seed is None:  # draw one, and say and store it, so that the run can be repeated
+        seed = int(np.random.SeedSequence().entropy % 2**63)
+    elif isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise CaseError(f"dispersion.seed: must be an integer >= 0 (got {seed!r})")
+    params = dispersion(case, spec["vary"], spec.get("samples", 1000), seed)
     t = case.t[-1:] if a.final else None
     res = solve_batch(case, a.method, t=t, progress=None if a.quiet else text_progress, **params)
     out = Path(a.output)
     if out.suffix == ".npz":
-        res.to_npz(str(out))
+        res.to_npz(str(out), seed=seed)
     else:
         from .rotations import quaternion_from_dcm
 
-        q = quaternion_from_dcm(np.nan_to_num(res.R_NB[:, -1]))
-        cols = [np.arange(len(res.errors))[:, None], res.ok[:, None], res.omega[:, -1], q]
+        ok = res.ok
+        q = np.full((len(res.errors), 4), np.nan)
+        if ok.any():
+            q[ok] = quaternion_from_dcm(res.R_NB[ok, -1])
+        cols = [np.arange(len(res.errors))[:, None], ok[:, None], res.omega[:, -1], q]
         head = "sample,ok,omega1,omega2,omega3,qx,qy,qz,qw"
         if res.velocity is not None:
             cols.append(res.velocity[:, -1])
             head += ",vx,vy,vz"
         np.savetxt(out, np.hstack(cols), delimiter=",", header=head, comments="", fmt="%.17g")
     bad = int((~res.ok).sum())
-    print(f"{len(res.errors)} samples with {res.method} ({res.solution}), {bad} failed; wrote {out}")
+    print(f"{len(res.errors)} samples with {res.method} ({res.solution}), {bad} failed, seed {seed}; wrote {out}")
+    if bad:
+        k = int(np.flatnonzero(~res.ok)[0])
+        msg = re.sub(r"^sample \d+: ", "", res.errors[k])
+        where = " (every message is in the .npz array 'errors')" if out.suffix == ".npz" else ""
+        print(f"rigidspin: {bad} samples failed{where}; the first, sample {k}: {msg}", file=sys.stderr)
+    if bad == len(res.errors):
+        hint = ""
+        if (a.method or case.method) == "auto":
+            hint = (f" (auto chose {res.method} on the nominal case for every sample; "
+                    "--method numerical integrates each one)")
+        print(f"rigidspin: error: every sample failed{hint}", file=sys.stderr)
+        return 1
     return 0
 
 
@@ -234,6 +255,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except OSError as exc:
         print(f"rigidspin: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("rigidspin: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":  # pragma: no cover

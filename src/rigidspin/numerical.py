@@ -39,11 +39,16 @@ from .rotations import (
     quaternion_from_dcm,
 )
 
-__all__ = ["Propagation", "propagate", "MODELS", "DEFAULT_RTOL"]
+__all__ = ["Propagation", "propagate", "MODELS", "DEFAULT_RTOL", "MAX_REVOLUTIONS"]
 
 MODELS = ("full", "spinup", "small-angle")
 #: Default relative tolerance; agrees with a 10x tighter run to <= 1e-10 on the examples.
 DEFAULT_RTOL = 1e-12
+#: Default for ``propagate(max_revolutions=...)``: a horizon whose bound on the
+#: number of revolutions passes it is refused before integrating. DOP853 here
+#: costs up to about 30 ms per revolution (rtol 1e-10 on the Theorem 3 example),
+#: so this is hours at most; the closed forms have no such limit.
+MAX_REVOLUTIONS = 1e6
 
 
 class Propagation(NamedTuple):
@@ -104,6 +109,7 @@ def propagate(
     model: str = "full",
     rtol: float = DEFAULT_RTOL,
     atol_scale: float = 1e-3,
+    max_revolutions: float = MAX_REVOLUTIONS,
 ) -> Propagation:
     """Integrate the rigid-body equations from ``t = 0`` to ``max(t)``.
 
@@ -129,6 +135,11 @@ def propagate(
     rtol : float
         DOP853 relative tolerance. Absolute tolerances are ``atol_scale * rtol``
         times a scale per state (the largest magnitude each can reach).
+    max_revolutions : float
+        Refuse (ValueError) a horizon over which the body may turn more than
+        this many times: ``|omega| <= (|I omega0| + max|M| T) / min(I)``
+        (angular momentum grows at most by ``|M| T``), revolutions
+        ``|omega| T / 2 pi``. The cost of integration grows with them.
 
     Returns
     -------
@@ -155,6 +166,18 @@ def propagate(
     R0 = np.eye(3) if R0 is None else np.asarray(R0, dtype=float)
     gyro3 = 0.0 if model in ("spinup", "small-angle") else 1.0
     T = float(t[-1]) if t.size else 0.0
+
+    Mmax = np.linalg.norm(np.asarray(torque, dtype=float)) if torque is not None else 0.0
+    if torque_rotating is not None:
+        Mmax = abs(float(torque_rotating[0]))
+    w_bound = (np.linalg.norm(np.array([I1, I2, I3]) * w0) + Mmax * T) / min(I1, I2, I3)
+    revs = w_bound * T / (2.0 * np.pi)
+    if not revs <= max_revolutions:
+        raise ValueError(
+            f"numerical integration to t = {T:.3g} s would cover up to {revs:.2g} revolutions "
+            f"(|omega| up to {w_bound:.3g} rad/s), more than its limit of {max_revolutions:.3g}: "
+            "shorten the horizon, or use a closed form where one applies"
+        )
 
     def euler(tt, w):
         M = Mfun(tt)
