@@ -103,3 +103,35 @@ def test_numerical_horizon_refused_and_interrupt_is_clean(tmp_path, capsys, monk
     monkeypatch.setattr("rigidspin.cli.solve", interrupted)
     assert main(["solve", "romano-theorem5"]) == 130
     assert capsys.readouterr().err == "rigidspin: interrupted\n"
+
+
+def test_solve_output_format_from_extension(tmp_path, capsys):
+    out = tmp_path / "r.json"
+    assert main(["solve", "romano-theorem5", "-o", str(out)]) == 0
+    assert json.loads(out.read_text())["solution"] == "romano2008.theorem5"
+    out = tmp_path / "r.csv"
+    assert main(["solve", "romano-theorem5", "-o", str(out)]) == 0
+    assert out.read_text().startswith("t,omega1,omega2,omega3")
+    out = tmp_path / "r.txt"  # explicit --format wins over the extension; unknown extension: table
+    assert main(["solve", "romano-theorem5", "--format", "json", "-o", str(out)]) == 0
+    assert json.loads(out.read_text())["method"] == "exact"
+    assert main(["solve", "romano-theorem5", "-o", str(out)]) == 0
+    assert out.read_text().startswith("case romano-theorem5: method exact")
+
+
+def test_compare_uses_the_case_method_and_flags_identical_sides(capsys):
+    assert main(["compare", "galileo-spinup"]) == 0  # the case file says zero-order
+    cap = capsys.readouterr()
+    assert "zero-order (tsiotras1996.zero_order+beck1994) against numerical" in cap.out
+    assert cap.err == ""
+    assert main(["compare", "galileo-spinup", "--method", "numerical"]) == 0
+    assert "both sides are numerical, so the differences are zero by construction" in capsys.readouterr().err
+
+
+def test_unreadable_inputs_named(tmp_path, capsys):
+    bad = tmp_path / "bin.toml"
+    bad.write_bytes(b"\xff\xfe[body]\n")
+    assert main(["solve", str(bad)]) == 2
+    assert capsys.readouterr().err == f"rigidspin: error: {bad}: not a UTF-8 text file (byte 0), as TOML must be\n"
+    with pytest.raises(rigidspin.CaseError, match="unknown method 'rk4'; must be one of auto, exact"):
+        rigidspin.solve(rigidspin.example("romano-theorem5"), "rk4")

@@ -404,6 +404,8 @@ def load_case(path: str | Path) -> Case:
         text = p.read_text(encoding="utf-8")
     except OSError as exc:
         raise CaseError(f"{p}: cannot read case file ({exc.strerror or exc})") from None
+    except UnicodeDecodeError as exc:
+        raise CaseError(f"{p}: not a UTF-8 text file (byte {exc.start}), as TOML must be") from None
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:

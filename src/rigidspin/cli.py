@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 import re
 import sys
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -59,10 +60,19 @@ def _verify_line(traj: Trajectory) -> str:
     return s
 
 
+def _output_format(fmt: str | None, out: str | None) -> str:
+    """``--format`` if given, else from the ``-o`` file's extension (.json, .csv), else the table."""
+    if fmt is not None:
+        return fmt
+    suffix = Path(out).suffix.lower() if out else ""
+    return {".json": "json", ".csv": "csv"}.get(suffix, "table")
+
+
 def _cmd_solve(a: argparse.Namespace) -> int:
     case = _load(a.case)
+    fmt = _output_format(a.format, a.output)
     traj = solve(case, a.method, verify=a.verify)
-    _write(_format(traj, a.format), a.output)
+    _write(_format(traj, fmt), a.output)
     if a.verify:
         print(_verify_line(traj), file=sys.stderr)
     return 0
@@ -86,6 +96,9 @@ def _cmd_compare(a: argparse.Namespace) -> int:
     ta = solve(case, a.method)
     tb = solve(case, a.against)
     print(_compare_table(ta, tb))
+    if ta.solution == tb.solution:
+        print(f"rigidspin: note: both sides are {ta.solution}, so the differences are zero by construction "
+              "(--method and --against pick the two sides)", file=sys.stderr)
     if a.plot:
         from .plots import plot_difference
 
@@ -112,7 +125,7 @@ def _cmd_examples(a: argparse.Namespace) -> int:
         return 0
     for n in example_names():
         c = example(n)
-        print(f"{n:22s} {c.description.splitlines()[0][:100] if c.description else ''}")
+        print(f"{n:22s} {textwrap.shorten(c.description, 100, placeholder=' ...') if c.description else ''}")
     return 0
 
 
@@ -203,15 +216,16 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser("solve", help="solve a case file and print or write the result")
     s.add_argument("case", help="TOML case file or example name")
     s.add_argument("--method", choices=METHODS, default=None, help=method_help)
-    s.add_argument("--format", choices=("json", "csv", "table"), default="table")
+    s.add_argument("--format", choices=("json", "csv", "table"), default=None,
+                   help="output format (default: from the -o file's extension, .json or .csv; else table)")
     s.add_argument("-o", "--output", help="write to this file instead of stdout")
     s.add_argument("--verify", action="store_true", help="re-check against numerical integration at a few times")
     s.set_defaults(func=_cmd_solve)
 
     c = sub.add_parser("compare", help="max differences between two methods on one case")
     c.add_argument("case")
-    c.add_argument("--method", choices=METHODS, default="auto")
-    c.add_argument("--against", choices=METHODS, default="numerical")
+    c.add_argument("--method", choices=METHODS, default=None, help=method_help)
+    c.add_argument("--against", choices=METHODS, default="numerical", help="the other side (default: numerical)")
     c.add_argument("--plot", metavar="FILE.png", help="also plot the differences against time")
     c.set_defaults(func=_cmd_compare)
 

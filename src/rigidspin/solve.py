@@ -17,7 +17,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from . import numerical
-from .case import Case, CaseError
+from .case import METHODS, Case, CaseError
 from .trajectory import Trajectory
 
 __all__ = ["Solver", "MethodError", "solve", "applicable_methods", "solvers", "numerical_reference",
@@ -134,6 +134,8 @@ def _pick(case: Case, method: str) -> tuple[Solver, str]:
             reasons.append(f"{s.solution} error estimate {est:.2g} exceeds rtol {case.rtol:.2g}")
         why = "; ".join(reasons) if reasons else "no closed form applies"
         return _NUMERICAL, f"auto: numerical integration ({why})"
+    if method not in METHODS:
+        raise MethodError(f"solve.method: unknown method {method!r}; must be one of {', '.join(METHODS)}")
     candidates = [s for s in all_ if s.method == method]
     why_not = []
     for s in candidates:

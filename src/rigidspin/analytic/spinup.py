@@ -863,6 +863,6 @@ def validity_warnings(
             out.append(
                 f"asymmetric body (e = (I1-I2)/I3 = {p.e:.3g}) with transverse initial rates: the "
                 f"neglected term of T&L Eq. 7 is g(0) = {g0:.3g} rad/s^2 vs M3/I3 = "
-                f"{abs(M3 / I3):.3g} rad/s^2; the zero order degrades quickly (use first_order)."
+                f"{abs(M3 / I3):.3g} rad/s^2; the zero order degrades quickly (use the first-order method)."
             )
     return out
