@@ -135,3 +135,29 @@ def test_unreadable_inputs_named(tmp_path, capsys):
     assert capsys.readouterr().err == f"rigidspin: error: {bad}: not a UTF-8 text file (byte 0), as TOML must be\n"
     with pytest.raises(rigidspin.CaseError, match="unknown method 'rk4'; must be one of auto, exact"):
         rigidspin.solve(rigidspin.example("romano-theorem5"), "rk4")
+
+
+def test_plot_times_dense_enough_for_the_spin(tmp_path, capsys):
+    from rigidspin.plots import MAX_PLOT_POINTS, plot_times
+
+    tr = rigidspin.solve(rigidspin.example("romano-theorem2"))  # up to 9 rad/s sampled every 0.6 s
+    t = plot_times(tr)
+    dense = rigidspin.solve(rigidspin.example("romano-theorem2").replace(t=t))
+    w = np.linalg.norm(dense.omega, axis=1).max()
+    assert t[0] == tr.t[0] and t[-1] == tr.t[-1]
+    assert w * np.diff(t).max() <= np.pi / 8 * (1 + 1e-9)  # 16 samples per revolution
+    # phi_z from the dense R_NB, unwrapped, follows the spin integral int omega3 dt (omega3 >> omega_perp)
+    from rigidspin.rotations import euler312_from_dcm
+
+    phiz = np.unwrap(euler312_from_dcm(dense.R_NB)[:, 2])
+    spin = np.concatenate([[0.0], np.cumsum(0.5 * (dense.omega[1:, 2] + dense.omega[:-1, 2]) * np.diff(t))])
+    assert abs(phiz[-1] - spin[-1]) < 0.01 * spin[-1]
+    fine = rigidspin.example("romano-theorem5")
+    fine = fine.replace(t=np.linspace(0.0, 10.0, 2001))
+    assert plot_times(rigidspin.solve(fine)) is None  # already 16 or more per revolution: as it is
+    far = rigidspin.example("romano-theorem5").replace(t=[0.0, 1e6])
+    assert plot_times(rigidspin.solve(far)) is None  # would need more than MAX_PLOT_POINTS
+    assert MAX_PLOT_POINTS == 20000
+    pytest.importorskip("matplotlib")
+    assert main(["plot", "romano-theorem2", "-o", str(tmp_path / "t2.png")]) == 0
+    assert f"plotting at {t.size} times (16 per revolution) instead of the case's {len(tr)}" in capsys.readouterr().err

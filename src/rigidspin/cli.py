@@ -107,10 +107,16 @@ def _cmd_compare(a: argparse.Namespace) -> int:
 
 
 def _cmd_plot(a: argparse.Namespace) -> int:
-    from .plots import plot_trajectory
+    from .plots import plot_times, plot_trajectory
 
     case = _load(a.case)
     trajs = [solve(case, a.method)]
+    dense = plot_times(trajs[0])
+    if dense is not None:  # the case's own times are too sparse to draw the spin
+        print(f"rigidspin: plotting at {dense.size} times (16 per revolution) instead of the case's "
+              f"{len(trajs[0])}", file=sys.stderr)
+        case = case.replace(t=dense)
+        trajs = [solve(case, a.method)]
     if a.against:
         trajs.append(solve(case, a.against))
     print(f"wrote {plot_trajectory(trajs, a.output)}")
