@@ -85,3 +85,20 @@ def test_nearly_axisymmetric_body_is_not_labelled_exact():
                        torque_body=[0.01, 0.0, -0.02], t=[0.0, 1.0])
     assert "exact" not in rigidspin.applicable_methods(c)
     assert solve(c).method != "exact"
+
+
+def test_spinup_refuses_unresolvable_phase_and_says_what_it_did_not_estimate():
+    galileo = rigidspin.example("galileo-spinup")
+    with pytest.raises(ValueError, match=r"phase angle phi_z = 1.61e\+21 rad exceeds 2\*\*52"):
+        rigidspin.solve(galileo.replace(t=[0.0, 1e12]), "zero-order")
+    from rigidspin.batch import solve_batch
+
+    b = solve_batch(galileo, "zero-order", omega0=np.tile(galileo.omega0, (2, 1)), t=[3e9])
+    assert not b.ok.any() and "phi_z exceeds 2**52 rad" in b.errors[1] and np.isnan(b.omega).all()
+    # far beyond its grid the attitude estimate is null, and the summary says so instead of "nan"
+    tr = rigidspin.solve(galileo.replace(t=[0.0, 1e6]), "zero-order")
+    assert np.isnan(tr.error_bound["attitude"][1])
+    lines = {x.split(":")[0]: x for x in tr.summary().splitlines()}
+    assert "max 0 rad for t <= 0 s (not computed beyond)" in lines["error bound on attitude"]
+    tr = rigidspin.solve(galileo.replace(t=[1e6]), "zero-order")
+    assert "error bound on attitude: not computed (estimate" in tr.summary()

@@ -205,7 +205,12 @@ class Trajectory:
                 kind = kinds.get(k, "")
                 kind += self._vacuous_note(k, v, units.get(k, ""))
                 kind = f" ({kind})" if kind else ""
-                s.append(f"error bound on {k}: max {np.max(v):.3g} {units.get(k, '')}{kind}")
+                known = ~np.isnan(v)
+                if not known.any():
+                    s.append(f"error bound on {k}: not computed{kind}")
+                    continue
+                where = "" if known.all() else f" for t <= {self.t[known].max():.6g} s (not computed beyond)"
+                s.append(f"error bound on {k}: max {np.max(v[known]):.3g} {units.get(k, '')}{where}{kind}")
         s += [f"warning: {w}" for w in self.warnings]
         return "\n".join(s)
 
