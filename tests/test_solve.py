@@ -102,3 +102,19 @@ def test_spinup_refuses_unresolvable_phase_and_says_what_it_did_not_estimate():
     assert "max 0 rad for t <= 0 s (not computed beyond)" in lines["error bound on attitude"]
     tr = rigidspin.solve(galileo.replace(t=[1e6]), "zero-order")
     assert "error bound on attitude: not computed (estimate" in tr.summary()
+
+
+def test_initial_velocity_without_force_is_flagged():
+    c = rigidspin.example("romano-theorem5")
+    assert not any("initial.velocity" in w for w in rigidspin.solve(c).warnings)
+    tr = rigidspin.solve(c.replace(v0=[1.0, 2.0, 3.0]))
+    assert tr.velocity is None  # CASES.md: velocity only with [force]
+    assert any(w.startswith("initial.velocity is given but there is no [force]") for w in tr.warnings)
+
+
+def test_table_units_and_what_the_angle_is():
+    tr = rigidspin.solve(rigidspin.example("romano-theorem5").replace(t=[5.0, 6.0]))
+    lines = tr.to_table().splitlines()
+    assert lines[0].split() == ["t", "[s]", "w1", "[rad/s]", "w2", "[rad/s]", "w3", "[rad/s]", "angle", "[rad]"]
+    assert float(lines[1].split()[-1]) == 0.0  # measured from the first row, which the footnote says
+    assert lines[-1].startswith("w: body rate omega; angle: rotation of R_NB from its value at t = 5 s")

@@ -173,6 +173,9 @@ def solve(case: Case, method: str | None = None, *, verify: bool = False) -> Tra
     solver, reason = _pick(case, method)
     traj = solver.run(case)
     traj = replace(traj, reason=reason, case_name=case.name)
+    if case.force_body is None and np.any(case.v0 != 0):
+        traj = replace(traj, warnings=(*traj.warnings, "initial.velocity is given but there is no [force]: the "
+                                       "velocity stays at its initial value and is not in the result"))
     if verify:
         traj = replace(traj, extra={**traj.extra, "verify": verify_against_numerical(case, traj)})
     return traj

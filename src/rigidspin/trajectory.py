@@ -169,7 +169,7 @@ class Trajectory:
         n = len(self)
         idx = np.unique(np.linspace(0, n - 1, min(rows, n)).round().astype(int))
         angle = rotation_angle_between(self.R_NB[0], self.R_NB[idx])
-        head = f"{'t [s]':>10} {'omega1':>11} {'omega2':>11} {'omega3':>11} {'turned[rad]':>12}"
+        head = f"{'t [s]':>10} " + " ".join(f"{f'w{i} [rad/s]':>11}" for i in (1, 2, 3)) + f" {'angle [rad]':>12}"
         if self.velocity is not None:
             head += f" {'vx [m/s]':>11} {'vy [m/s]':>11} {'vz [m/s]':>11}"
         lines = [head]
@@ -178,6 +178,8 @@ class Trajectory:
             if self.velocity is not None:
                 line += " " + " ".join(f"{x:11.4e}" for x in self.velocity[i])
             lines.append(line)
+        lines.append(f"w: body rate omega; angle: rotation of R_NB from its value at t = {self.t[0]:.6g} s, in [0, pi] "
+                     "(the full attitude is in the JSON and CSV output)")
         return "\n".join(lines)
 
     def _vacuous_note(self, key: str, bound: NDArray[np.float64], unit: str) -> str:
