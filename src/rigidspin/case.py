@@ -84,11 +84,12 @@ def _array(path: str, value: Any, shape: tuple[int, ...]) -> NDArray[np.float64]
     elif arr.shape != shape:
         want = " x ".join(map(str, shape))
         raise _fail(path, f"must have shape {want}, got shape {arr.shape}")
-    flat = np.asarray(value, dtype=object).ravel()
-    if any(isinstance(v, (bool, np.bool_)) for v in flat):
-        raise _fail(path, "must contain numbers, not booleans", value)
-    if not all(isinstance(v, (int, float, np.integer, np.floating)) for v in flat):
-        raise _fail(path, "must contain numbers, not strings or other values", value)
+    if not (isinstance(value, np.ndarray) and value.dtype.kind in "fiu"):  # numeric arrays need no look inside
+        flat = np.asarray(value, dtype=object).ravel()
+        if any(isinstance(v, (bool, np.bool_)) for v in flat):
+            raise _fail(path, "must contain numbers, not booleans", value)
+        if not all(isinstance(v, (int, float, np.integer, np.floating)) for v in flat):
+            raise _fail(path, "must contain numbers, not strings or other values", value)
     if not np.all(np.isfinite(arr)):
         raise _fail(path, "must contain only finite numbers", value)
     arr.setflags(write=False)
