@@ -831,9 +831,10 @@ def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLi
     sd = ok & (beta > _BETA_SD_T) & (beta * np.minimum(np.abs(p), np.abs(p - 1.0)) >= _POLE_MARGIN)
     gl = ok & ~sd & (beta <= _BETA_PSI) & (np.minimum(np.abs(p), np.abs(p - 1.0)) >= 0.25)
     if np.any(gl):
-        nodes = _psi_nodes(beta)
-        for n in np.unique(nodes[gl]):
-            m = gl & (nodes == n)
+        idx = np.flatnonzero(gl)
+        nodes = _psi_nodes(beta[idx])  # only where used: elsewhere beta may be too large for int64
+        for n in np.unique(nodes):
+            m = idx[nodes == n]
             out[m] = _t_psi(x[m], X[m], l[m], b[m], p[m], int(n))
     if np.any(sd):
         out[sd] = _t_sd(x[sd], X[sd], l[sd], b[sd], p[sd])
