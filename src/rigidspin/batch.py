@@ -80,7 +80,7 @@ def _samples(case: Case, overrides: Mapping[str, ArrayLike | None]) -> tuple[int
         toml, shape = DISPERSABLE[name]
         a = np.asarray(value, dtype=float)
         if a.ndim != 1 + len(shape) or a.shape[1:] != shape:
-            want = ", ".join(["K", *map(str, shape)])
+            want = ", ".join(["K", *map(str, shape)]) + ("," if not shape else "")
             raise CaseError(f"{toml}: batch values must have shape ({want})")
         if K is not None and a.shape[0] != K:
             raise CaseError(f"{toml}: {a.shape[0]} samples, but other fields have {K}")

@@ -382,7 +382,7 @@ def test_first_order_error_estimate_right_order_of_magnitude():
     ref = propagate(t, I_TL, W_TL, torque=M_TL, model="full", rtol=1e-13).omega
     e1 = err(first_order(t, I_TL, M_TL, W_TL), ref)
     est = first_order_error_estimate(t, I_TL, M_TL, W_TL)
-    # measured on the example: running max of the error / estimate in 0.6-0.9
+    # measured on the example: running max of the error / estimate in 0.67-1.16 (largest at t = 7.5 s)
     run = np.maximum.accumulate(e1)[1:] / est[1:]
     assert 0.3 <= run.min() and run.max() <= 1.5
 
