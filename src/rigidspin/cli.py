@@ -2,7 +2,8 @@
 
 A thin layer over the library. ``CASE`` is a TOML file path or the name of a
 shipped example (``rigidspin examples`` lists them). Bad input prints one line
-``rigidspin: error: <field>: <rule>`` to stderr and exits with status 2.
+``rigidspin: error: <field>: <rule>`` to stderr and exits with status 2;
+``disperse`` exits with 1 when every sample failed, Ctrl-C with 130.
 """
 
 from __future__ import annotations
@@ -264,7 +265,7 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the CLI; returns the exit status (0 ok, 2 bad input)."""
+    """Run the CLI; returns the exit status (0 ok, 1 every dispersed sample failed, 2 bad input, 130 interrupted)."""
     parser = _parser()
     args = parser.parse_args(argv)
     try:
