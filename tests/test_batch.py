@@ -96,3 +96,18 @@ def test_disperse_cli_failed_samples_seed_and_csv(tmp_path, capsys):
     spec.write_text('samples = 3\nseed = -1\n[vary]\nomega0 = { sigma = [0.001, 0.001, 0.0] }\n')
     assert main(["disperse", "romano-theorem5", "--dispersion", str(spec), "-o", str(out2), "--quiet"]) == 2
     assert "dispersion.seed: must be an integer >= 0" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("method", ["first-order", "first-order-simplified"])
+def test_first_order_batch_equals_single_solves_and_flags_omega3_through_zero(method):
+    case = rigidspin.example("tsiotras-longuski")
+    rng = np.random.default_rng(21)
+    w = case.omega0 + rng.normal(scale=0.01, size=(4, 3))
+    w[2, 2] = -0.05  # omega_3 = -0.05 + 13.5 t / 4200 passes zero at t = 16 s: the first order is undefined
+    b = solve_batch(case, method, omega0=w, t=[case.t[-1]])
+    assert b.ok.tolist() == [True, True, False, True]
+    assert "omega_3" in b.errors[2] and np.isnan(b.omega[2]).all() and np.isnan(b.R_NB[2]).all()
+    for k in (0, 1, 3):
+        tr = rigidspin.solve(case.replace(omega0=w[k], t=[case.t[-1]]), method)
+        assert np.array_equal(b.omega[k], tr.omega)
+        assert np.abs(b.R_NB[k] - tr.R_NB).max() <= 1e-13  # same Beck & Longuski kernel, vectorised

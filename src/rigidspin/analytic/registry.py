@@ -292,11 +292,38 @@ def _batch_zero_order(case: Case, params: dict) -> dict | None:
             "velocity": None if vel is None else vel[:, None]}
 
 
+def _batch_first_order(omega_fn):
+    """Final states for solve_batch: attitude and velocity vectorised as for the zero order (Beck &
+    Longuski, driven by the zero-order omega, as in :func:`_spinup_trajectory`), omega from ``omega_fn``
+    (T&L first order) one sample at a time, its ValueError (omega_3 reaching 0, ...) as the sample's error."""
+
+    def batch(case: Case, params: dict) -> dict | None:
+        out = _batch_zero_order(case, params)
+        if out is None:
+            return None
+        errors = out["errors"]
+        I, M, w0 = (np.broadcast_to(params.get(k, d), (out["omega"].shape[0], 3))
+                    for k, d in (("inertia", case.inertia), ("torque", case.torque_at_zero),
+                                 ("omega0", case.omega0)))
+        omega = np.full(out["omega"].shape, np.nan)
+        for k in range(omega.shape[0]):
+            if k in errors:
+                continue
+            try:
+                omega[k] = omega_fn(case.t, I[k], M[k], w0[k])
+            except ValueError as exc:
+                errors[k] = f"sample {k}: {exc}"
+        out["omega"] = omega
+        return out
+
+    return batch
+
+
 SOLVERS += [
     Solver("zero-order", "tsiotras1996.zero_order+beck1994", _spinup_applies, _run_zero_order,
            estimate=_estimate_from("zero-order"), batch=_batch_zero_order),
     Solver("first-order-simplified", "tsiotras1996.first_order_simplified+beck1994", _first_order_applies,
-           _run_first_order_simplified),
+           _run_first_order_simplified, batch=_batch_first_order(spinup.first_order_simplified)),
     Solver("first-order", "tsiotras1996.first_order+beck1994", _first_order_applies, _run_first_order,
-           estimate=_estimate_from("first-order")),
+           estimate=_estimate_from("first-order"), batch=_batch_first_order(spinup.first_order)),
 ]
