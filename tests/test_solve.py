@@ -118,3 +118,13 @@ def test_table_units_and_what_the_angle_is():
     assert lines[0].split() == ["t", "[s]", "w1", "[rad/s]", "w2", "[rad/s]", "w3", "[rad/s]", "angle", "[rad]"]
     assert float(lines[1].split()[-1]) == 0.0  # measured from the first row, which the footnote says
     assert lines[-1].startswith("w: body rate omega; angle: rotation of R_NB from its value at t = 5 s")
+
+
+def test_verify_skipped_where_integration_is_refused():
+    c = rigidspin.example("romano-theorem2").replace(t=[0.0, 1e7])
+    tr = rigidspin.solve(c, verify=True)  # the exact result stands; integrating 1e7 s is refused
+    assert tr.exact and "revolutions" in tr.extra["verify"]["skipped"]
+    assert tr.warnings[-1].startswith("not verified against numerical integration: numerical integration to t = 1e+07")
+    assert json.loads(tr.to_json())["verify"]["skipped"] == tr.extra["verify"]["skipped"]
+    ok = rigidspin.solve(rigidspin.example("romano-theorem5"), verify=True)
+    assert ok.extra["verify"]["attitude"] < 1e-9 and len(ok.extra["verify"]["times"]) == 5

@@ -54,6 +54,8 @@ def _verify_line(traj: Trajectory) -> str:
     v = traj.extra.get("verify")
     if not v:
         return ""
+    if "skipped" in v:
+        return f"not verified against numerical: {v['skipped']}"
     s = (f"verify against numerical at {len(v['times'])} times: |d omega| {v['omega']:.2e} rad/s, "
          f"attitude {v['attitude']:.2e} rad")
     if "velocity" in v:

@@ -162,7 +162,9 @@ def solve(case: Case, method: str | None = None, *, verify: bool = False) -> Tra
         ``first-order-simplified``, ``zero-order`` or ``numerical``.
     verify : bool
         Re-check the result against the numerical reference at a few sample
-        times and record the measured differences in ``extra["verify"]``.
+        times and record the measured differences in ``extra["verify"]``
+        (``{"skipped": reason}`` and a warning where integration is refused,
+        e.g. past :data:`rigidspin.numerical.MAX_REVOLUTIONS`).
 
     Raises
     ------
@@ -177,7 +179,12 @@ def solve(case: Case, method: str | None = None, *, verify: bool = False) -> Tra
         traj = replace(traj, warnings=(*traj.warnings, "initial.velocity is given but there is no [force]: the "
                                        "velocity stays at its initial value and is not in the result"))
     if verify:
-        traj = replace(traj, extra={**traj.extra, "verify": verify_against_numerical(case, traj)})
+        try:
+            check: dict = verify_against_numerical(case, traj)
+        except ValueError as exc:  # e.g. a horizon too long to integrate: the result stands, unverified
+            check = {"skipped": str(exc)}
+            traj = replace(traj, warnings=(*traj.warnings, f"not verified against numerical integration: {exc}"))
+        traj = replace(traj, extra={**traj.extra, "verify": check})
     return traj
 
 
