@@ -161,3 +161,26 @@ def test_plot_times_dense_enough_for_the_spin(tmp_path, capsys):
     pytest.importorskip("matplotlib")
     assert main(["plot", "romano-theorem2", "-o", str(tmp_path / "t2.png")]) == 0
     assert f"plotting at {t.size} times (16 per revolution) instead of the case's {len(tr)}" in capsys.readouterr().err
+
+
+def test_small_messages(tmp_path, capsys):
+    # -o into a folder that does not exist: the option and the reason, no errno dump
+    assert main(["solve", "romano-theorem5", "-o", str(tmp_path / "no" / "r.json")]) == 2
+    target = tmp_path / "no" / "r.json"
+    assert capsys.readouterr().err == f"rigidspin: error: -o {target}: cannot write (No such file or directory)\n"
+    # rtol tighter than DOP853 reaches: integrated at 1e-13, and the result says so
+    c = rigidspin.example("romano-theorem5").replace(t=[0.0, 1.0], rtol=1e-15)
+    tr = rigidspin.solve(c, "numerical")
+    assert tr.extra["rtol"] == 1e-13
+    assert any("solve.rtol = 1e-15 asks DOP853 for rtol 1e-17" in w for w in tr.warnings)
+    assert not rigidspin.solve(c.replace(rtol=1e-10), "numerical").warnings
+    # auto's reason says what its estimate measures
+    tr = rigidspin.solve(rigidspin.example("tsiotras-longuski"), "auto")
+    assert "error estimate" in tr.reason and "(relative for omega, rad for attitude)" in tr.reason
+
+
+def test_compare_plot_of_identical_sides(tmp_path, capsys):
+    pytest.importorskip("matplotlib")
+    png = tmp_path / "d.png"
+    assert main(["compare", "romano-theorem5", "--against", "exact", "--plot", str(png)]) == 0
+    assert png.stat().st_size > 10_000

@@ -38,7 +38,10 @@ def _write(text: str, out: str | None) -> None:
     if out is None:
         sys.stdout.write(text if text.endswith("\n") else text + "\n")
     else:
-        Path(out).write_text(text, encoding="utf-8")
+        try:
+            Path(out).write_text(text, encoding="utf-8")
+        except OSError as exc:
+            raise CaseError(f"-o {out}: cannot write ({exc.strerror or exc})") from None
         print(f"wrote {out}", file=sys.stderr)
 
 

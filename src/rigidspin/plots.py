@@ -54,21 +54,21 @@ def _pyplot():
 def plot_trajectory(trajs: Trajectory | Sequence[Trajectory], path: str | Path, *, title: str | None = None) -> Path:
     """Omega, attitude (3-1-2 angles of Beck & Longuski Eq. 47) and velocity against time, to a PNG.
 
-    Several trajectories of the same case are overlaid (solid, then dashed).
+    Several trajectories of the same case are overlaid (solid, then dashed). In each panel the axis-3
+    component (omega_3, phi_z, v_z) has its own scale on the right, so that a spin or a thrust along
+    axis 3 does not flatten the transverse components.
     """
     plt = _pyplot()
     trajs = [trajs] if isinstance(trajs, Trajectory) else list(trajs)
     has_v = any(t.velocity is not None for t in trajs)
     nrow = 3 if has_v else 2
-    fig, axes = plt.subplots(nrow, 1, figsize=(8, 2.6 * nrow), sharex=True)
+    fig, axes = plt.subplots(nrow, 1, figsize=(8, 2.9 * nrow), sharex=True, layout="constrained")
+    twins = [ax.twinx() for ax in axes]
     styles = ["-", "--", ":", "-."]
-    twin = None
     wrapped = False
     for k, tr in enumerate(trajs):
         ls = styles[k % len(styles)]
         lab = f"{tr.method}"
-        for i in range(3):
-            axes[0].plot(tr.t, tr.omega[:, i], ls, color=f"C{i}", label=f"omega{i + 1} ({lab})")
         # the solution's own angles where it has them (continuous phi_z); else from R_NB,
         # phi_z unwrapped only where the samples are closer than half a turn
         e = tr.euler312 if tr.euler312 is not None else euler312_from_dcm(tr.R_NB)
@@ -77,25 +77,29 @@ def plot_trajectory(trajs: Trajectory | Sequence[Trajectory], path: str | Path, 
                 e = np.column_stack([e[:, :2], np.unwrap(e[:, 2])])
             else:
                 wrapped = True
-        axes[1].plot(tr.t, e[:, 0], ls, color="C0", label=f"phi_x ({lab})")
-        axes[1].plot(tr.t, e[:, 1], ls, color="C1", label=f"phi_y ({lab})")
-        twin = twin or axes[1].twinx()
-        twin.plot(tr.t, e[:, 2], ls, color="C2", label=f"phi_z ({lab})")
+        panels = [(tr.omega, ("omega1", "omega2", "omega3")), (e, ("phi_x", "phi_y", "phi_z"))]
         if has_v and tr.velocity is not None:
-            for i, n in enumerate("xyz"):
-                axes[2].plot(tr.t, tr.velocity[:, i], ls, color=f"C{i}", label=f"v{n} ({lab})")
-    axes[0].set_ylabel("omega [rad/s]")
+            panels.append((tr.velocity, ("vx", "vy", "vz")))
+        for p, (y, names) in enumerate(panels):
+            for i in range(3):
+                ax = twins[p] if i == 2 else axes[p]
+                ax.plot(tr.t, y[:, i], ls, color=f"C{i}", label=f"{names[i]} ({lab})")
+    axes[0].set_ylabel("omega1, omega2 [rad/s]")
+    twins[0].set_ylabel("omega3 [rad/s]", color="C2")
     axes[1].set_ylabel("3-1-2 angles phi_x, phi_y [rad]")
-    twin.set_ylabel("phi_z, wrapped to (-pi, pi] [rad]" if wrapped else "phi_z [rad]", color="C2")
-    twin.legend(fontsize=7, loc="lower right")
+    twins[1].set_ylabel("phi_z, wrapped to (-pi, pi] [rad]" if wrapped else "phi_z [rad]", color="C2")
     if has_v:
-        axes[2].set_ylabel("velocity [m/s]")
+        axes[2].set_ylabel("vx, vy [m/s]")
+        twins[2].set_ylabel("vz [m/s]", color="C2")
     axes[-1].set_xlabel("t [s]")
-    for ax in axes:
+    for ax, tw in zip(axes, twins, strict=True):
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, ncol=4, loc="best")
+        h, lab = ax.get_legend_handles_labels()
+        h2, lab2 = tw.get_legend_handles_labels()
+        # one legend per panel, above it, not over the curves
+        ax.legend(h + h2, lab + lab2, fontsize=7, ncol=3, loc="lower left", bbox_to_anchor=(0.0, 1.0),
+                  frameon=False)
     fig.suptitle(title or f"{trajs[0].case_name}: {trajs[0].solution}")
-    fig.tight_layout()
     out = Path(path)
     fig.savefig(out, dpi=110)
     plt.close(fig)
@@ -111,14 +115,21 @@ def plot_difference(a: Trajectory, b: Trajectory, path: str | Path) -> Path:
         x = np.asarray(x, dtype=float)
         return np.where(x > 0, x, np.nan)
 
-    ax.semilogy(d.t, pos(d.omega), label="|d omega| [rad/s]")
-    ax.semilogy(d.t, pos(rotation_angle_between(a.R_NB, b.R_NB)), label="attitude angle [rad]")
+    series = [(d.omega, "|d omega| [rad/s]"), (rotation_angle_between(a.R_NB, b.R_NB), "attitude angle [rad]")]
     if d.velocity is not None:
-        ax.semilogy(d.t, pos(d.velocity), label="|d v| [m/s]")
+        series.append((d.velocity, "|d v| [m/s]"))
+    for y, lab in series:
+        ax.semilogy(d.t, pos(y), label=lab)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("difference (zeros not drawn)")
-    lo, hi = ax.get_ylim()
-    ax.set_ylim(max(lo, 1e-12 * hi), hi)  # round-off near t = 0 need not squash the rest
+    if len(d.t) > 1 and d.t[-1] > d.t[0]:
+        ax.set_xlim(d.t[0], d.t[-1])
+    if not any(np.any(np.asarray(y) > 0) for y, _ in series):
+        ax.set_ylim(1e-17, 1.0)
+        ax.text(0.5, 0.5, "all differences are exactly zero", transform=ax.transAxes, ha="center", va="center")
+    else:
+        lo, hi = ax.get_ylim()
+        ax.set_ylim(max(lo, 1e-12 * hi), hi)  # round-off near t = 0 need not squash the rest
     ax.set_title(f"{a.case_name}: {a.method} ({a.solution}) vs {b.method} ({b.solution})", fontsize=9)
     ax.grid(True, which="both", alpha=0.3)
     ax.legend(fontsize=8)

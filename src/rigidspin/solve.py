@@ -58,9 +58,13 @@ class Solver:
     batch: Callable[[Case, dict], dict] | None = None
 
 
+#: Tightest DOP853 rtol used for a case (tighter ones stall on rounding in double precision).
+_RTOL_FLOOR = 1e-13
+
+
 def numerical_reference(case: Case, *, rtol: float | None = None, model: str = "full") -> Trajectory:
     """Integrate the case with DOP853 (``rtol`` default ``case.rtol / 100``, at least 1e-13)."""
-    r = max(case.rtol / 100, 1e-13) if rtol is None else rtol
+    r = max(case.rtol / 100, _RTOL_FLOOR) if rtol is None else rtol
     tr = case.torque_body if case.torque_rotating is None else None
     p = numerical.propagate(
         case.t,
@@ -86,6 +90,9 @@ def numerical_reference(case: Case, *, rtol: float | None = None, model: str = "
         solution="numerical" if model == "full" else f"numerical.{model}",
         case_name=case.name,
         extra={"nfev": p.nfev, "rtol": r},
+        warnings=() if rtol is not None or case.rtol / 100 >= _RTOL_FLOOR else (
+            f"solve.rtol = {case.rtol:g} asks DOP853 for rtol {case.rtol / 100:g}, below what it reaches in "
+            f"double precision; integrated at rtol {_RTOL_FLOOR:g}",),
     )
 
 
@@ -130,8 +137,10 @@ def _pick(case: Case, method: str) -> tuple[Solver, str]:
                 reasons.append(f"{s.solution} has no error estimate here ({exc})")
                 continue
             if est <= case.rtol:
-                return s, f"auto: {s.solution} error estimate {est:.2g} meets rtol {case.rtol:.2g}"
-            reasons.append(f"{s.solution} error estimate {est:.2g} exceeds rtol {case.rtol:.2g}")
+                return s, (f"auto: {s.solution} error estimate {est:.2g} (relative for omega, rad for "
+                           f"attitude) meets rtol {case.rtol:.2g}")
+            reasons.append(f"{s.solution} error estimate {est:.2g} (relative for omega, rad for attitude) "
+                           f"exceeds rtol {case.rtol:.2g}")
         why = "; ".join(reasons) if reasons else "no closed form applies"
         return _NUMERICAL, f"auto: numerical integration ({why})"
     if method not in METHODS:
