@@ -167,10 +167,15 @@ def propagate(
     gyro3 = 0.0 if model in ("spinup", "small-angle") else 1.0
     T = float(t[-1]) if t.size else 0.0
 
-    Mmax = np.linalg.norm(np.asarray(torque, dtype=float)) if torque is not None else 0.0
+    # torque size: Euclidean norm (for the rate bound) and largest component (for the tolerance scales)
     if torque_rotating is not None:
-        Mmax = abs(float(torque_rotating[0]))
-    w_bound = (np.linalg.norm(np.array([I1, I2, I3]) * w0) + Mmax * T) / min(I1, I2, I3)
+        Mnorm = Mmax = abs(float(torque_rotating[0]))
+    elif torque is not None:
+        Mnorm = float(np.linalg.norm(np.asarray(torque, dtype=float)))
+        Mmax = float(np.abs(np.asarray(torque, dtype=float)).max())
+    else:
+        Mnorm = Mmax = 0.0
+    w_bound = (np.linalg.norm(np.array([I1, I2, I3]) * w0) + Mnorm * T) / min(I1, I2, I3)
     revs = w_bound * T / (2.0 * np.pi)
     if not revs <= max_revolutions:
         raise ValueError(
@@ -190,9 +195,6 @@ def propagate(
         )
 
     # scales for absolute tolerances
-    Mmax = np.abs(np.asarray(torque, dtype=float)).max() if torque is not None else 0.0
-    if torque_rotating is not None:
-        Mmax = abs(float(torque_rotating[0]))
     wscale = max(np.abs(w0).max(), Mmax / min(I1, I2, I3) * T, 1e-300)
     vscale = max(np.abs(vel0).max(), np.abs(fm).max() * T, 1e-300)
 

@@ -16,8 +16,11 @@ __all__ = ["plot_trajectory", "plot_difference", "plot_times", "MAX_PLOT_POINTS"
 MAX_PLOT_POINTS = 20000
 
 
-def _max_rate(tr: Trajectory) -> float:
-    return float(np.max(np.linalg.norm(tr.omega, axis=1))) if len(tr) else 0.0
+def _turn_per_step(tr: Trajectory) -> float:
+    """Largest rate times the largest output step (rad): how far the body may turn between samples."""
+    if len(tr) < 2:
+        return 0.0
+    return float(np.max(np.linalg.norm(tr.omega, axis=1))) * float(np.max(np.diff(tr.t)))
 
 
 def plot_times(tr: Trajectory) -> np.ndarray | None:
@@ -29,11 +32,10 @@ def plot_times(tr: Trajectory) -> np.ndarray | None:
     :data:`MAX_PLOT_POINTS` would be needed (the figure then says its
     ``phi_z`` is wrapped).
     """
-    if len(tr) < 2:
+    step = _turn_per_step(tr)
+    if step <= np.pi / 8:
         return None
-    w = _max_rate(tr)
-    if w * float(np.max(np.diff(tr.t))) <= np.pi / 8:
-        return None
+    w = step / float(np.max(np.diff(tr.t)))
     n = int(np.ceil(w * float(tr.t[-1] - tr.t[0]) / (np.pi / 8))) + 1
     if n > MAX_PLOT_POINTS:
         return None
@@ -73,7 +75,7 @@ def plot_trajectory(trajs: Trajectory | Sequence[Trajectory], path: str | Path, 
         # phi_z unwrapped only where the samples are closer than half a turn
         e = tr.euler312 if tr.euler312 is not None else euler312_from_dcm(tr.R_NB)
         if tr.euler312 is None:
-            if len(tr) > 1 and _max_rate(tr) * float(np.max(np.diff(tr.t))) < np.pi:
+            if len(tr) > 1 and _turn_per_step(tr) < np.pi:
                 e = np.column_stack([e[:, :2], np.unwrap(e[:, 2])])
             else:
                 wrapped = True

@@ -64,7 +64,8 @@ _RTOL_FLOOR = 1e-13
 
 def numerical_reference(case: Case, *, rtol: float | None = None, model: str = "full") -> Trajectory:
     """Integrate the case with DOP853 (``rtol`` default ``case.rtol / 100``, at least 1e-13)."""
-    r = max(case.rtol / 100, _RTOL_FLOOR) if rtol is None else rtol
+    clamped = rtol is None and case.rtol / 100 < _RTOL_FLOOR
+    r = (_RTOL_FLOOR if clamped else case.rtol / 100) if rtol is None else rtol
     tr = case.torque_body if case.torque_rotating is None else None
     p = numerical.propagate(
         case.t,
@@ -90,9 +91,8 @@ def numerical_reference(case: Case, *, rtol: float | None = None, model: str = "
         solution="numerical" if model == "full" else f"numerical.{model}",
         case_name=case.name,
         extra={"nfev": p.nfev, "rtol": r},
-        warnings=() if rtol is not None or case.rtol / 100 >= _RTOL_FLOOR else (
-            f"solve.rtol = {case.rtol:g} asks DOP853 for rtol {case.rtol / 100:g}, below what it reaches in "
-            f"double precision; integrated at rtol {_RTOL_FLOOR:g}",),
+        warnings=(f"solve.rtol = {case.rtol:g} asks DOP853 for rtol {case.rtol / 100:g}, below what it reaches "
+                  f"in double precision; integrated at rtol {_RTOL_FLOOR:g}",) if clamped else (),
     )
 
 

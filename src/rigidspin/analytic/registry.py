@@ -13,7 +13,7 @@ import numpy as np
 from ..case import Case
 from ..rotations import dcm_from_euler312
 from ..solve import Solver
-from ..special.eft import MAX_PHASE
+from ..special.eft import MAX_PHASE, phase_error
 from ..trajectory import Trajectory
 from . import axisymmetric, spherical, spinup, thrusting
 
@@ -157,17 +157,14 @@ def _beck_attitude_velocity(case: Case):
     """R_NB (N,3,3), velocity (N,3) or None, angles, warnings from Beck & Longuski."""
     M = case.torque_at_zero
     e0, R_frame = _beck_frame(case)
-    # Eq. 23, phi_z = phi_z0 + t (tau + tau0) / 2, checked first: as for the exact solutions, past
-    # 2**52 rad one rounding step of t turns the body by about a radian
-    tau0 = case.omega0[2]
-    big = float(np.max(np.abs(e0[2] + 0.5 * case.t * (2.0 * tau0 + M[2] / case.inertia[2] * case.t)), initial=0.0))
-    if not big < MAX_PHASE:
-        raise ValueError(f"phase angle phi_z = {big:.3g} rad exceeds 2**52 = {MAX_PHASE:.3g} rad: t is too large "
-                         "for the attitude to be resolved in double precision")
     # Beck & Longuski Eqs. 23-45 (angles) and, with a force, Eqs. 50-85 (velocity)
     angles, vp = thrusting.angles_and_velocity(case.t, case.inertia, M, case.omega0, e0, case.force_body,
                                                case.mass, R_frame.T @ case.v0,
                                                fresnel=case.fresnel, vz=case.axial_velocity)
+    # as for the exact solutions: past 2**52 rad of phi_z (Eq. 23) one rounding step of t turns the body ~1 rad
+    big = float(np.max(np.abs(angles[:, 2]), initial=0.0))
+    if not big < MAX_PHASE:
+        raise ValueError(phase_error(big, "phi_z"))
     R_NB = R_frame @ dcm_from_euler312(angles)  # Beck & Longuski Eq. 47
     vel = None if vp is None else vp @ R_frame.T
     warns = list(thrusting.small_angle_warnings(angles))
@@ -279,8 +276,7 @@ def _batch_zero_order(case: Case, params: dict) -> dict | None:
     vel = None if out["velocity"] is None else out["velocity"] @ R_frame.T
     errors = dict(out["errors"])
     for k in np.flatnonzero(~(np.abs(out["euler312"][:, 2]) < MAX_PHASE) & np.isfinite(out["euler312"][:, 2])):
-        errors.setdefault(int(k), f"sample {k}: phase angle phi_z exceeds 2**52 rad: t is too large for the "
-                                   "attitude to be resolved in double precision")
+        errors.setdefault(int(k), f"sample {k}: {phase_error(name='phi_z')}")
     if "inertia" in params:  # the inertia rules of Case validation, per sample, vectorised
         I = params["inertia"]
         tri = np.stack([I[:, 1] + I[:, 2] - I[:, 0], I[:, 0] + I[:, 2] - I[:, 1], I[:, 0] + I[:, 1] - I[:, 2]], 1)

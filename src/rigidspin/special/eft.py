@@ -14,7 +14,7 @@ import numpy as np
 
 __all__ = [
     "two_sum", "quick_two_sum", "split", "two_prod", "SPLIT",
-    "dd_add", "dd_mul", "dd_div", "dd_sqrt", "reduce_2pi", "TWO_PI", "MAX_PHASE",
+    "dd_add", "dd_mul", "dd_div", "dd_sqrt", "reduce_2pi", "TWO_PI", "MAX_PHASE", "phase_error",
 ]
 
 #: Veltkamp splitting constant for float64, 2**27 + 1.
@@ -91,6 +91,15 @@ TWO_PI = (6.283185307179586, 2.4492935982947064e-16, -5.989539619436679e-33)
 MAX_PHASE = 2.0**52
 
 
+def phase_error(value: float | None = None, name: str | None = None) -> str:
+    """The message refusing a phase of :data:`MAX_PHASE` or more (``value`` in rad, ``name`` e.g. phi_z)."""
+    what = "phase angle" + (f" {name}" if name else "")
+    size = "" if value is None else f" = {value:.3g} rad" if name else f" {value:.3g} rad"
+    limit = "2**52 rad" if value is None else f"2**52 = {MAX_PHASE:.3g} rad"
+    return (f"{what}{size} exceeds {limit}: t is too large for the attitude to be resolved in double "
+            "precision (one rounding step of t turns the body by about a radian there)")
+
+
 def reduce_2pi(hi, lo):
     """``hi + lo`` reduced modulo 2 pi into about ``[-pi, pi]``, absolute error ~1e-16.
 
@@ -107,11 +116,7 @@ def reduce_2pi(hi, lo):
     lo = np.asarray(lo, dtype=float)
     big = np.abs(hi).max(initial=0.0)
     if not big < MAX_PHASE:
-        raise ValueError(
-            f"phase angle {big:.3g} rad exceeds 2**52 = {MAX_PHASE:.3g} rad: t is too large for the "
-            "attitude to be resolved in double precision (one rounding step of t turns the body "
-            "by about a radian there)"
-        )
+        raise ValueError(phase_error(float(big)))
     c0, c1, c2 = TWO_PI
     r1 = np.fmod(hi, c0)  # exact
     n = np.rint((hi - r1) / c0)  # hi = n c0 + r1
