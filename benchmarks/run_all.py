@@ -65,8 +65,7 @@ import rigidspin
 from rigidspin.solve import numerical_reference
 if _basilisk.available():
     import Basilisk.simulation.spacecraft, Basilisk.simulation.extForceTorque  # noqa: F401
-case = rigidspin.example({name!r})
-case = case.replace(t=np.linspace(0, case.t[-1], {n}))
+case = rigidspin.example({name!r}).replace(t=np.array({times!r}))
 rigidspin.solve(case.replace(t=case.t[:2]), {method!r})  # lazy imports and small caches, not the work
 base = hwm_kib()
 {work}
@@ -74,15 +73,15 @@ print((hwm_kib() - base) / 1024)
 """
 
 
-def rss_mib(name: str, n: int, method: str, work: str) -> float | None:
-    """Rise of the peak resident set (MiB) while a fresh process runs ``work`` on an example case.
+def rss_mib(case, method: str, work: str) -> float | None:
+    """Rise of the peak resident set (MiB) while a fresh process runs ``work`` on ``case`` (an example).
 
     Counts what tracemalloc does not see (Basilisk's C++ state, scipy's
     work arrays); the baseline is the same process after its imports and a
     two-point warm-up solve. Coarse (pages the process already holds are
     reused, so small work can show 0); None where /proc is missing.
     """
-    code = _RSS_CHILD.format(here=str(HERE), name=name, n=n, method=method, work=work)
+    code = _RSS_CHILD.format(here=str(HERE), name=case.name, times=case.t.tolist(), method=method, work=work)
     res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     try:
         return float(res.stdout.strip().splitlines()[-1])
@@ -120,7 +119,7 @@ def tune_basilisk(case, target, ref_at):
         if ref.velocity is not None:
             err["velocity"] = float(np.max(np.linalg.norm(v - ref.velocity, axis=1)))
         if meets(err, target):
-            el = min(el, best_time(lambda: _basilisk.run(case, dt, sample_every=case.t[-1] / 1000), repeat=3))
+            el = min(el, best_time(lambda: _basilisk.run(case, dt, sample_every=case.t[-1] / len(case.t)), repeat=3))
             return dt, err, el
         if el > 30:
             break
@@ -134,7 +133,7 @@ def fmt_err(e: dict[str, float]) -> str:
     return s
 
 
-def matched(name: str, case, method: str, floor: dict[str, float], example: str) -> dict[str, float]:
+def matched(name: str, case, method: str, floor: dict[str, float]) -> dict[str, float]:
     """Time ``method`` and the integrators tuned to its accuracy; returns the seconds of each.
 
     The accuracy target is the analytic method's own error against DOP853 at
@@ -173,19 +172,18 @@ def matched(name: str, case, method: str, floor: dict[str, float], example: str)
         say("Basilisk: not installed (pip install -e '.[bench]')")
     mem = {"analytic": peak_mib(lambda: rigidspin.solve(case, method)),
            "DOP853": peak_mib(lambda: numerical_reference(case, rtol=rtol))}
-    n = len(case.t)
     works = {"analytic": f"rigidspin.solve(case, {method!r})",
              "DOP853": f"numerical_reference(case, rtol={rtol!r})"}
     if len(rows) > 2:
-        works["Basilisk RK4"] = f"_basilisk.run(case, {dt!r}, sample_every=case.t[-1] / {n})"
-    rss = {k: rss_mib(example, n, method, w) for k, w in works.items()}
+        works["Basilisk RK4"] = f"_basilisk.run(case, {dt!r}, sample_every=case.t[-1] / {len(case.t)})"
+    rss = {k: rss_mib(case, method, w) for k, w in works.items()}
     say("\n| method | time | ratio to analytic | peak Python memory (tracemalloc) | peak RSS rise |\n"
         "|---|---|---|---|---|")
     for k, t, r in rows:
         py = f"{mem[k]:.2f} MiB" if k in mem else "(C++, not seen)"
         rs = f"{rss[k]:.1f} MiB" if rss.get(k) is not None else "n/a"
         say(f"| {k} | {t * 1e3:.3f} ms | {r:.1f}x | {py} | {rs} |")
-    return {n: t for n, t, _ in rows}
+    return {label: seconds for label, seconds, _ in rows}
 
 
 def floor(galileo: dict[str, float], n_times: int) -> None:
@@ -260,13 +258,11 @@ def main() -> None:
         f"Python {platform.python_version()}, numpy {np.__version__})")
     g = rigidspin.example("galileo-spinup")
     g = g.replace(t=np.linspace(0, g.t[-1], 1000))
-    gal = matched("Galileo spin-up, 1,000 output times (Beck & Longuski zero-order)", g, "zero-order", {},
-                  "galileo-spinup")
+    gal = matched("Galileo spin-up, 1,000 output times (Beck & Longuski zero-order)", g, "zero-order", {})
     r2 = rigidspin.example("romano-theorem2")
     r2 = r2.replace(t=np.linspace(0, r2.t[-1], 1000))
     matched("Romano Theorem 2, 1,000 output times over 100 revolutions", r2, "exact",
-            {"attitude": 1e-10, "omega": 1e-12 * float(np.max(np.abs(rigidspin.solve(r2).omega)))},
-            "romano-theorem2")
+            {"attitude": 1e-10, "omega": 1e-12 * float(np.max(np.abs(rigidspin.solve(r2).omega)))})
     floor(gal, len(g.t))
     horizon()
     batch()
