@@ -825,6 +825,26 @@ def test_t_sd_against_psi_integral(beta, p):
     assert abs(got - ref) <= EPS * abs(ref), (got, ref, abs(got - ref) / abs(ref))
 
 
+@pytest.mark.parametrize("beta, p, rule", [(8.5, 3.17, "psi"), (15.9, -1.17, "psi"), (15.9, 1.5, "psi"),
+                                           (12.0, -0.5, "psi"), (16.1, 3.17, "sd"), (16.1, -1.17, "sd"),
+                                           (40.0, 1.2, "sd"), (8.5, 1.3, "psi")])
+def test_chirp_int_j0_rule_choice(beta, p, rule):
+    """chirp_int_j0_array takes the psi rule where the steepest descent would need its 20-node sets at
+    beta <= 16 (_BETA_PSI_PREF; 2.8x cheaper there in the compiled kernel), the steepest descent past it,
+    and is within 4e-15 (1 + beta) relative of the psi integral in mpmath either way (measured: psi
+    2e-15 .. 5e-15, steepest descent 2e-16 .. 4e-16)."""
+    b, lam = 1.0, p - 1.0  # a - b = lam, a/b = p
+    x = np.sqrt(2.0 * np.array([beta / b]))
+    X = 0.5 * x * x  # as chirp_int_j0_array forms it
+    got = complex(chirp.chirp_int_j0_array(x, lam, p * b, b)[0])
+    n = int(chirp._psi_nodes(X)[0])
+    pp, ll, bb = np.array([p]), np.array([lam]), np.array([b])
+    by_rule = chirp._t_psi(x, X, ll, bb, pp, n) if rule == "psi" else chirp._t_sd(x, X, ll, bb, pp)
+    assert got == complex(by_rule[0])
+    ref = _t_canonical_psi_mp(beta, p, lam)
+    assert abs(got - ref) <= EPS * (1.0 + beta) * abs(ref), (got, ref, abs(got - ref) / abs(ref))
+
+
 @pytest.mark.parametrize("beta, p", [(40.5, 3.17), (40.5, -1.17), (162.0, 1.25), (41.0, 40.0), (32.0, -0.25)])
 def test_q_sd_at_node_switch(beta, p):
     """Q(beta, p) = int_0^1 e^{-i beta s^2}/(p - s^2) ds (the J_0 kernel) just past the switch to 8

@@ -436,31 +436,18 @@ def _t_sd(x, X, lam, b, p, tab):
 @_jit
 def _chirp_int_j0(x, lam, a, b, tab):
     """``chirp.chirp_int_j0_array`` at one point: (int_0^x e^{-i lam w^2/2} J_0(w; a, b) dw, ok)."""
-    neg = b < 0
-    if neg:
-        lam, a, b = -lam, -a, -b
+    br, q, neg, lam, b, p = _ct_branch(x, lam, a, b)
+    if br == 0:
+        return 0j, False
     X = 0.5 * x * x
-    if not b > 0:
-        return 0j, False
-    p = a / b
-    matched = abs(lam - a + b) <= 8 * _EPS * (abs(lam) + abs(a) + abs(b))
-    beta = b * X
-    mp = min(abs(p), abs(p - 1.0))
-    if not (matched and (p > 1 or p < 0)):
-        return 0j, False
-    if beta > 8.0 and beta * mp >= 8.0:
-        out = _t_sd(x, X, lam, b, p, tab)
-    elif beta <= 64.0 and mp >= 0.25:
-        out = _t_psi(x, X, lam, b, p, int(8 * math.ceil((0.5 * beta + 26.0) / 8.0)), tab)
-    else:
-        return 0j, False
+    out = _t_sd(x, X, lam, b, p, tab) if br == 1 else _t_psi(x, X, lam, b, p, q, tab)
     return (out.conjugate() if neg else out), True
 
 
 @_jit
 def _ct_branch(x, lam, a, b):
     """Branch of ``chirp.chirp_int_j0_array`` at one point: (0 none / 1 _t_sd / 2 _t_psi, its node
-    set, conjugate?, lam, b, p after the conjugation of Eq. 39)."""
+    set (_t_sd) or node count (_t_psi), conjugate?, lam, b, p after the conjugation of Eq. 39)."""
     neg = b < 0
     if neg:
         lam, a, b = -lam, -a, -b
@@ -473,8 +460,10 @@ def _ct_branch(x, lam, a, b):
     mp = min(abs(p), abs(p - 1.0))
     if not (matched and (p > 1 or p < 0)):
         return 0, 0, neg, lam, b, p
-    if beta > 8.0 and beta * mp >= 8.0:
-        bd = beta * min(1.0, mp)
+    bd = beta * min(1.0, mp)
+    # chirp._BETA_PSI_PREF: the psi rule where the steepest descent would take its 20-node sets
+    pref = mp >= 0.25 and beta <= 16.0 and bd < 16.0
+    if not pref and beta > 8.0 and beta * mp >= 8.0:
         return 1, (0 if bd >= 40.0 else (1 if bd >= 16.0 else 2)), neg, lam, b, p
     if beta <= 64.0 and mp >= 0.25:
         return 2, int(8 * math.ceil((0.5 * beta + 26.0) / 8.0)), neg, lam, b, p

@@ -49,7 +49,8 @@ amplifies errors by ``(n-1)/(|rho| x^2)`` per step (unstable for small
   ``int_0^1 e^{i beta u^2} atan(c sqrt(1 - u^2)/u) du`` (the s-integral over the
   quarter disc is elementary). For ``beta > 8`` it is taken by steepest descent
   with elementary integrands (6-20 Gauss-Laguerre nodes per path,
-  :func:`_t_sd`); below, or with the pole near the paths, as
+  :func:`_t_sd`); below, with the pole near the paths, or for ``beta <= 16`` where
+  the steepest descent would need its 20-node sets, as
   ``int_0^{pi/2} e^{i beta cos^2 psi} atan(c tan psi) sin psi dpsi`` by
   Gauss-Legendre (:func:`_t_psi`); other parameters by the growing quadrature.
 * Measured against mpmath (30 digits, tests): <= 2e-15 relative for
@@ -745,6 +746,13 @@ def _gl_psi(n: int) -> tuple[NDArray, NDArray, NDArray, NDArray]:
 #: below it (or with the pole near the paths), the psi rule (:func:`_t_psi`) up to _BETA_PSI.
 _BETA_SD_T = 8.0
 _BETA_PSI = 64.0
+#: Up to this beta the psi rule is also taken where the steepest descent would need its
+#: 20-node sets (``beta min(1, |p|, |p - 1|) < 16``) and the psi rule applies
+#: (``min(|p|, |p - 1|) >= 0.25``): 32-40 nodes of one real atan and one sin/cos pair each,
+#: against 20 nodes of two complex atans on each of two paths (about 2.8x the time in the
+#: compiled kernel, measured: 2.1 against 5.8 us for Eq. 84's pair). Accuracy there,
+#: measured against mpmath: 2e-15 .. 5e-15 relative (steepest descent: 2e-16 .. 4e-16).
+_BETA_PSI_PREF = 16.0
 
 
 def _psi_nodes(beta: NDArray) -> NDArray:
@@ -813,7 +821,9 @@ def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLi
     ``p = mu/rho`` is outside ``[0, 1]``: :func:`_t_sd` (6-20 nodes on each of two
     paths) for ``|rho| x^2/2 > 8`` with the pole margin ``beta min(|p|, |p - 1|) >= 8``,
     else :func:`_t_psi` (32 to 64 cosines and sines) for ``beta <= 64`` and
-    ``min(|p|, |p - 1|) >= 0.25``. Other parameters use the growing quadrature.
+    ``min(|p|, |p - 1|) >= 0.25``; the psi rule also where the steepest descent would need
+    its 20-node sets at ``beta <= 16`` (``_BETA_PSI_PREF``: cheaper there, 5e-15 relative).
+    Other parameters use the growing quadrature.
     """
     x, l, a, b = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, lam, mu, rho)))
     shape = x.shape
@@ -828,8 +838,11 @@ def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLi
     matched = np.abs(l - a + b) <= 8 * np.finfo(float).eps * (np.abs(l) + np.abs(a) + np.abs(b))
     beta = b * X
     ok = matched & (b > 0) & ((p > 1) | (p < 0))
-    sd = ok & (beta > _BETA_SD_T) & (beta * np.minimum(np.abs(p), np.abs(p - 1.0)) >= _POLE_MARGIN)
-    gl = ok & ~sd & (beta <= _BETA_PSI) & (np.minimum(np.abs(p), np.abs(p - 1.0)) >= 0.25)
+    mp_ = np.minimum(np.abs(p), np.abs(p - 1.0))
+    psi_ok = mp_ >= 0.25
+    pref = ok & psi_ok & (beta <= _BETA_PSI_PREF) & (beta * np.minimum(1.0, mp_) < 16.0)
+    sd = ok & ~pref & (beta > _BETA_SD_T) & (beta * mp_ >= _POLE_MARGIN)
+    gl = ok & ~sd & (beta <= _BETA_PSI) & psi_ok
     if np.any(gl):
         idx = np.flatnonzero(gl)
         nodes = _psi_nodes(beta[idx])  # only where used: elsewhere beta may be too large for int64
