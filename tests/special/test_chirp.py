@@ -792,7 +792,7 @@ def _t_canonical_psi_mp(beta, p, lam, b=1.0):
     return complex(mp.sqrt(2 * X) / (1j * b) * (R / (c * p) - F0 * Ep))
 
 
-@pytest.mark.parametrize("beta", [0.3, 7.9, 11.9, 12.1, 27.9, 43.9, 59.9, 63.9])
+@pytest.mark.parametrize("beta", [0.3, 4.0, 7.9, 8.0, 8.1, 11.9, 12.1, 27.9, 43.9, 59.9, 63.9])
 @pytest.mark.parametrize("p", [3.17, -1.17, 1.25, -0.25, 40.0])
 def test_t_psi_rule_at_bucket_edges(beta, p):
     """The psi rule of chirp_int_j0 (chirp._t_psi) at the edges of its node buckets and of its

@@ -376,7 +376,7 @@ def _f0_minus_one(z, tab):
 @_jit
 def _t_psi(x, X, lam, b, p, n, tab):
     """``chirp._t_psi`` with n psi nodes."""
-    r = n // 8 - 4
+    r = n // 8 - 3
     c = math.sqrt((p - 1.0) / p)
     beta = b * X
     s1 = 0.0
@@ -466,7 +466,8 @@ def _ct_branch(x, lam, a, b):
     if not pref and beta > 8.0 and beta * mp >= 8.0:
         return 1, (0 if bd >= 40.0 else (1 if bd >= 16.0 else 2)), neg, lam, b, p
     if beta <= 64.0 and mp >= 0.25:
-        return 2, int(8 * math.ceil((0.5 * beta + 26.0) / 8.0)), neg, lam, b, p
+        n = 24 if beta <= 8.0 else int(8 * math.ceil((0.5 * beta + 26.0) / 8.0))  # chirp._psi_nodes
+        return 2, n, neg, lam, b, p
     return 0, 0, neg, lam, b, p
 
 
@@ -478,7 +479,7 @@ def _t_pair(br, q, x, X, b, lam1, p1, lam2, p2, tab):
     c1 = math.sqrt((p1 - 1.0) / p1)
     c2 = math.sqrt((p2 - 1.0) / p2)
     if br == 2:
-        r = q // 8 - 4
+        r = q // 8 - 3
         s11 = 0.0
         s12 = 0.0
         s21 = 0.0
@@ -747,8 +748,8 @@ def _build_tables():
     for j, n in enumerate(tn):
         tz[j, :n], tw[j, :n] = chirp._lag(n)
         tz2[j, :n], tw2[j, :n] = chirp._lag_gen(n, 0.5)
-    ps, pc, pc2, pw = (np.zeros((5, 64)) for _ in range(4))
-    for r, n in enumerate((32, 40, 48, 56, 64)):
+    ps, pc, pc2, pw = (np.zeros((6, 64)) for _ in range(4))
+    for r, n in enumerate((24, 32, 40, 48, 56, 64)):
         ps[r, :n], pc[r, :n], pc2[r, :n], pw[r, :n] = chirp._gl_psi(n)
     return (gl_s, gl_w, np.array(qn, dtype=np.int64), qz, qw, np.array(tn, dtype=np.int64), tz, tw, tz2, tw2,
             ps, pc, pc2, pw, ps / np.where(pc > 0, pc, 1.0),

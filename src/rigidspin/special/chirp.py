@@ -756,12 +756,15 @@ _BETA_PSI_PREF = 16.0
 
 
 def _psi_nodes(beta: NDArray) -> NDArray:
-    """Nodes of :func:`_t_psi` for each beta: ``8 ceil((beta/2 + 26)/8)`` (32 to 64 for beta <= 64).
+    """Nodes of :func:`_t_psi` for each beta: 24 for ``beta <= 8``, else ``8 ceil((beta/2 + 26)/8)``
+    (32 to 64 for beta <= 64).
 
     Measured against mpmath for ``min(|p|, |p - 1|) >= 0.25``: the fewest nodes reaching
-    ``4e-15 (1 + beta)`` relative are about ``beta/2 + 24`` (20 at beta = 4, 88 at 128).
+    ``4e-15 (1 + beta)`` relative are about ``beta/2 + 24`` (20 at beta = 4, 88 at 128);
+    24 nodes are within 2e-15 relative up to beta = 8.3 (as 32 are), 5e-14 at beta = 12.
     """
-    return (8 * np.ceil((0.5 * np.asarray(beta) + 26.0) / 8.0)).astype(np.int64)
+    beta = np.asarray(beta)
+    return np.where(beta <= 8.0, 24, 8 * np.ceil((0.5 * beta + 26.0) / 8.0)).astype(np.int64)
 
 
 def _t_psi(x, X, lam, b, p, n: int):
@@ -820,7 +823,7 @@ def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLi
     Beck & Longuski Eq. 84 have it: ``mu - rho = kappa + rho = lambda``) and
     ``p = mu/rho`` is outside ``[0, 1]``: :func:`_t_sd` (6-20 nodes on each of two
     paths) for ``|rho| x^2/2 > 8`` with the pole margin ``beta min(|p|, |p - 1|) >= 8``,
-    else :func:`_t_psi` (32 to 64 cosines and sines) for ``beta <= 64`` and
+    else :func:`_t_psi` (24 to 64 cosines and sines) for ``beta <= 64`` and
     ``min(|p|, |p - 1|) >= 0.25``; the psi rule also where the steepest descent would need
     its 20-node sets at ``beta <= 16`` (``_BETA_PSI_PREF``: cheaper there, 5e-15 relative).
     Other parameters use the growing quadrature.
