@@ -799,7 +799,8 @@ def test_t_psi_rule_at_bucket_edges(beta, p):
     margin min(|p|, |p - 1|) >= 0.25, against the same integral in mpmath:
     D = (1/(c p)) int_0^{pi/2} e^{i beta cos^2 psi} atan(c tan psi) sin psi dpsi, c = sqrt((p - 1)/p).
     (That this D is the one of Eq. 84's double integral is checked by test_chirp_int_j0_fast_mpmath.)
-    Tolerance: 4e-15 (1 + beta) relative, the phase rounding of beta cos^2 psi."""
+    Tolerance: 4e-15 relative (measured: within 2.3e-15 with the correctly rounded Gauss-Legendre rules
+    of rigidspin.special.gauss; scipy's rules had needed 4e-15 (1 + beta))."""
     b, lam = 1.0, 0.75
     X = np.array([beta / b])
     x = np.sqrt(2.0 * X)
@@ -807,7 +808,7 @@ def test_t_psi_rule_at_bucket_edges(beta, p):
     n = int(chirp._psi_nodes(np.array([beta]))[0])
     got = complex(chirp._t_psi(x, X, np.array([lam]), np.array([b]), pp, n)[0])
     ref = _t_canonical_psi_mp(beta, p, lam)
-    assert abs(got - ref) <= EPS * (1.0 + beta) * abs(ref), (got, ref, abs(got - ref) / abs(ref))
+    assert abs(got - ref) <= EPS * abs(ref), (got, ref, abs(got - ref) / abs(ref))
 
 
 @pytest.mark.parametrize("beta, p", [(8.5, 3.17), (16.5, -1.17), (32.0, 1.25), (32.0, -0.25), (16.5, 1.5),
@@ -831,8 +832,8 @@ def test_t_sd_against_psi_integral(beta, p):
 def test_chirp_int_j0_rule_choice(beta, p, rule):
     """chirp_int_j0_array takes the psi rule where the steepest descent would need its 20-node sets at
     beta <= 16 (_BETA_PSI_PREF; 2.8x cheaper there in the compiled kernel), the steepest descent past it,
-    and is within 4e-15 (1 + beta) relative of the psi integral in mpmath either way (measured: psi
-    2e-15 .. 5e-15, steepest descent 2e-16 .. 4e-16)."""
+    and is within 4e-15 relative of the psi integral in mpmath either way (measured: psi within 1.2e-15,
+    steepest descent 2e-16 .. 4e-16)."""
     b, lam = 1.0, p - 1.0  # a - b = lam, a/b = p
     x = np.sqrt(2.0 * np.array([beta / b]))
     X = 0.5 * x * x  # as chirp_int_j0_array forms it
@@ -842,7 +843,7 @@ def test_chirp_int_j0_rule_choice(beta, p, rule):
     by_rule = chirp._t_psi(x, X, ll, bb, pp, n) if rule == "psi" else chirp._t_sd(x, X, ll, bb, pp)
     assert got == complex(by_rule[0])
     ref = _t_canonical_psi_mp(beta, p, lam)
-    assert abs(got - ref) <= EPS * (1.0 + beta) * abs(ref), (got, ref, abs(got - ref) / abs(ref))
+    assert abs(got - ref) <= EPS * abs(ref), (got, ref, abs(got - ref) / abs(ref))
 
 
 @pytest.mark.parametrize("beta, p", [(40.5, 3.17), (40.5, -1.17), (162.0, 1.25), (41.0, 40.0), (32.0, -0.25)])

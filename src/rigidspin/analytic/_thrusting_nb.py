@@ -732,8 +732,10 @@ def _batch_serial(tf, I, M, w0, e0, v0, fb, ms, has_v, vz_full, tab, out, status
 def _build_tables():
     from ..special import chirp
     from ..special import fresnel as fr
+    from ..special.gauss import gauss_legendre_many
 
     nmax = 440  # 8 ceil((0.4 * 1024 + 24)/8): the most points of chirp._j0_canonical's GL branch
+    gauss_legendre_many(list(range(8, nmax + 1, 8)) + [24, 32, 40, 48, 56, 64])  # every rule below in one pass
     gl_s = np.zeros((nmax // 8 + 1, nmax))
     gl_w = np.zeros((nmax // 8 + 1, nmax))
     for r in range(1, nmax // 8 + 1):

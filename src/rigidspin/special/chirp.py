@@ -73,10 +73,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.special import roots_genlaguerre as _sp_roots_genlaguerre
 from scipy.special import roots_laguerre as _sp_roots_laguerre
-from scipy.special import roots_legendre as _sp_roots_legendre
 from scipy.special import wofz as _sp_wofz
 
 from .fresnel import fresnel_e, fresnel_e_boersma
+from .gauss import gauss_legendre
 
 __all__ = [
     "i_0",
@@ -99,10 +99,11 @@ _PANEL_NODES = 16
 _MAX_BLOCK = 2_000_000  # complex values per vectorised block
 
 
-@lru_cache(maxsize=16)
+@lru_cache(maxsize=64)
 def _gl01(n: int) -> tuple[NDArray, NDArray]:
-    """Gauss-Legendre nodes and weights on [0, 1]."""
-    t, w = np.polynomial.legendre.leggauss(n)
+    """Gauss-Legendre nodes and weights on [0, 1] (from :func:`rigidspin.special.gauss.gauss_legendre`:
+    numpy's and scipy's weights are up to 2e-14 off, see there)."""
+    t, w = gauss_legendre(n)
     return 0.5 * (t + 1.0), 0.5 * w
 
 
@@ -732,10 +733,12 @@ def _t_sd(x, X, lam, b, p):
 def _gl_psi(n: int) -> tuple[NDArray, NDArray, NDArray, NDArray]:
     """Gauss-Legendre on psi in [0, pi/2]: nodes' ``sin psi``, ``cos psi``, ``cos^2 psi`` and weights.
 
-    ``scipy.special.roots_legendre`` (accurate to rounding for the n <= 96 used);
+    Nodes and weights rounded correctly (:func:`rigidspin.special.gauss.gauss_legendre`;
+    ``scipy.special.roots_legendre``'s weights are up to 6e-13 relative off at n = 32, which
+    made this rule 2e-15 .. 6e-15 relative off instead of 1e-16 .. 6e-16);
     ``cos^2 psi = (1 - sin(pi t/2))/2`` with ``psi = pi (t + 1)/4`` avoids forming psi near pi/2.
     """
-    t, w = _sp_roots_legendre(n)
+    t, w = gauss_legendre(n)
     sin_psi = np.sin(0.25 * np.pi * (t + 1.0))
     cos_psi = np.cos(0.25 * np.pi * (t + 1.0))
     cos2 = 0.5 * (1.0 - np.sin(0.5 * np.pi * t))
@@ -751,7 +754,7 @@ _BETA_PSI = 64.0
 #: (``min(|p|, |p - 1|) >= 0.25``): 32-40 nodes of one real atan and one sin/cos pair each,
 #: against 20 nodes of two complex atans on each of two paths (about 2.8x the time in the
 #: compiled kernel, measured: 2.1 against 5.8 us for Eq. 84's pair). Accuracy there,
-#: measured against mpmath: 2e-15 .. 5e-15 relative (steepest descent: 2e-16 .. 4e-16).
+#: measured against mpmath: within 1.2e-15 relative (steepest descent: 2e-16 .. 4e-16).
 _BETA_PSI_PREF = 16.0
 
 
@@ -761,7 +764,8 @@ def _psi_nodes(beta: NDArray) -> NDArray:
 
     Measured against mpmath for ``min(|p|, |p - 1|) >= 0.25``: the fewest nodes reaching
     ``4e-15 (1 + beta)`` relative are about ``beta/2 + 24`` (20 at beta = 4, 88 at 128);
-    24 nodes are within 2e-15 relative up to beta = 8.3 (as 32 are), 5e-14 at beta = 12.
+    24 nodes are within 5.3e-16 relative up to beta = 7.9, but 5e-14 off at beta = 12; with
+    these counts the rule is within 2.3e-15 for beta <= 64 (tests, at every bucket edge).
     """
     beta = np.asarray(beta)
     return np.where(beta <= 8.0, 24, 8 * np.ceil((0.5 * beta + 26.0) / 8.0)).astype(np.int64)
@@ -777,11 +781,11 @@ def _t_psi(x, X, lam, b, p, n: int):
     ``c = sqrt((p - 1)/p)``, real for p outside [0, 1]). With ``u = cos psi``:
     ``D = (1/(c p)) int_0^{pi/2} e^{i beta cos^2 psi} atan(c tan psi) sin psi dpsi``,
     a smooth integrand (no pole, no square-root end point), integrated by n-point
-    Gauss-Legendre in psi (n from :func:`_psi_nodes`) (the weights ``atan(c tan psi) sin psi`` are real). The
-    phase rounding ``beta eps`` sets the accuracy: measured against mpmath within
-    ``4e-15 (1 + beta)`` relative for beta <= 128 with ``min(|p|, |p - 1|) >= 0.25``
-    (about 2e-14 at beta = 64, against 5e-16 for :func:`_t_sd`, which is preferred
-    wherever it applies).
+    Gauss-Legendre in psi (n from :func:`_psi_nodes`) (the weights ``atan(c tan psi) sin psi`` are real).
+    Measured against mpmath with ``min(|p|, |p - 1|) >= 0.25``: within 2.3e-15 relative for
+    beta <= 64 (3e-16 .. 1.3e-15 at most bucket edges; :func:`_t_sd`: 1e-16 .. 5e-16). With
+    scipy's Gauss-Legendre weights it was 4e-15 (1 + beta), about 2e-14 at beta = 64: the
+    weights, not the phase rounding, had set its accuracy (:mod:`rigidspin.special.gauss`).
     """
     sin_psi, cos_psi, cos2, w = _gl_psi(n)
     c = np.sqrt((p - 1.0) / p)
@@ -825,7 +829,7 @@ def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLi
     paths) for ``|rho| x^2/2 > 8`` with the pole margin ``beta min(|p|, |p - 1|) >= 8``,
     else :func:`_t_psi` (24 to 64 cosines and sines) for ``beta <= 64`` and
     ``min(|p|, |p - 1|) >= 0.25``; the psi rule also where the steepest descent would need
-    its 20-node sets at ``beta <= 16`` (``_BETA_PSI_PREF``: cheaper there, 5e-15 relative).
+    its 20-node sets at ``beta <= 16`` (``_BETA_PSI_PREF``: cheaper there, 1.2e-15 relative).
     Other parameters use the growing quadrature.
     """
     x, l, a, b = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (x, lam, mu, rho)))

@@ -1,0 +1,115 @@
+"""Gauss-Legendre nodes and weights rounded correctly to float64.
+
+Why not ``numpy.polynomial.legendre.leggauss`` or ``scipy.special.roots_legendre``:
+their nodes are within 1 ulp, but their weights are not. Measured against
+40-digit mpmath (tests/special/test_gauss.py), the largest weight error is
+1e-15 .. 2e-14 absolute at every n from 8 to 440 (relative: 6e-13 at n = 32,
+1e-9 at n = 440, largest at the end nodes), which set the accuracy of the
+quadratures built on them: the psi rule of :func:`rigidspin.special.chirp.chirp_int_j0_array`
+was 2e-15 .. 6e-15 relative off with scipy's tables and is 1e-16 .. 6e-16 off
+with these.
+
+Method: start from scipy's nodes (within 1 ulp of the roots), carry the
+three-term recurrence ``j P_j = (2j - 1) x P_{j-1} - (j - 1) P_{j-2}`` in
+double-double (:mod:`rigidspin.special.eft`) at each node, take one Newton
+step ``x* = x - P_n(x)/P_n'(x)`` held as a double-double, and form the weight
+``w = 2 (1 - x*^2) / (n P_{n-1}(x*))^2`` in double-double, with
+``P_{n-1}(x*) = P_{n-1}(x) + P_{n-1}'(x) (x* - x)`` (the correction is about
+1 ulp, so its first order is exact to far below rounding). Nodes and weights
+are then rounded once. The result is the correctly rounded pair for every n
+checked (8 .. 96 and 440).
+
+Cost: the recurrence is O(n^2) per rule; :func:`gauss_legendre_many` runs
+several rules in one pass (the 55 rules of 8 .. 440 nodes in about 0.3 s).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.special import roots_legendre
+
+from .eft import dd_add, dd_div, dd_mul, two_sum
+
+__all__ = ["gauss_legendre", "gauss_legendre_many"]
+
+
+#: rules computed so far, n -> (nodes, weights)
+_CACHE: dict[int, tuple[NDArray, NDArray]] = {}
+
+
+def gauss_legendre_many(ns) -> list[tuple[NDArray, NDArray]]:
+    """``[gauss_legendre(n) for n in ns]``, the rules not yet computed in one vectorised pass (the same numbers)."""
+    ns = [int(n) for n in ns]
+    todo = sorted({n for n in ns if n not in _CACHE})
+    if todo:
+        for n, rule in zip(todo, _compute(todo), strict=True):
+            _CACHE[n] = rule
+    return [_CACHE[n] for n in ns]
+
+
+def _compute(ns: list[int]) -> list[tuple[NDArray, NDArray]]:
+    """The rules of ``ns`` (distinct), nodes and weights rounded once from double-double."""
+    ns = [int(n) for n in ns]
+    if any(n < 2 for n in ns):
+        raise ValueError("gauss_legendre: n must be >= 2")
+    order = np.argsort(ns, kind="stable")
+    starts = []
+    xs, nn = [], []
+    pos = 0
+    for i in order:
+        x0, _ = roots_legendre(ns[i])
+        starts.append(pos)
+        xs.append(np.asarray(x0, dtype=float))
+        nn.append(np.full(ns[i], ns[i]))
+        pos += ns[i]
+    x = np.concatenate(xs)
+    n_of = np.concatenate(nn)  # non-decreasing: the nodes still recurring at step j are a suffix
+    p0 = (np.ones_like(x), np.zeros_like(x))  # P_{j-2}
+    p1 = (x.copy(), np.zeros_like(x))  # P_{j-1}
+    Pn = [np.empty_like(x), np.empty_like(x)]
+    Pm = [np.empty_like(x), np.empty_like(x)]
+    Pm2 = np.empty_like(x)
+    jmax = int(n_of.max())
+    for j in range(2, jmax + 1):
+        a = int(np.searchsorted(n_of, j))  # nodes of rules with n >= j
+        xa = x[a:]
+        q0 = (p0[0][a:], p0[1][a:])
+        q1 = (p1[0][a:], p1[1][a:])
+        t = dd_mul(dd_mul(q1, (xa, 0.0)), (float(2 * j - 1), 0.0))
+        u = dd_mul(q0, (float(j - 1), 0.0))
+        pj = dd_div(dd_add(t, (-u[0], -u[1])), (float(j), 0.0))
+        done = n_of[a:] == j  # rules whose P_n this is
+        if np.any(done):
+            Pn[0][a:][done], Pn[1][a:][done] = pj[0][done], pj[1][done]
+            Pm[0][a:][done], Pm[1][a:][done] = q1[0][done], q1[1][done]
+            Pm2[a:][done] = q0[0][done] + q0[1][done]
+        p0 = (np.concatenate([p0[0][:a], q1[0]]), np.concatenate([p0[1][:a], q1[1]]))
+        p1 = (np.concatenate([p1[0][:a], pj[0]]), np.concatenate([p1[1][:a], pj[1]]))
+    n = n_of.astype(float)
+    omx2 = dd_mul(two_sum(1.0, -x), two_sum(1.0, x))  # 1 - x^2, exact products of exact sums
+    pn = Pn[0] + Pn[1]
+    pm = Pm[0] + Pm[1]
+    dpn = n * (pm - x * pn) / omx2[0]  # P_n' (x) (1 - x^2) = n (P_{n-1} - x P_n)
+    delta = -pn / dpn  # Newton step, about 1 ulp of x
+    xs_ = two_sum(x, delta)
+    dpm = (n - 1.0) * (Pm2 - x * pm) / omx2[0]  # P_{n-1}'(x)
+    pm_s = dd_add((Pm[0], Pm[1]), two_sum(dpm * delta, 0.0))
+    omx2s = dd_mul(dd_add((1.0, 0.0), (-xs_[0], -xs_[1])), dd_add((1.0, 0.0), xs_))
+    den = dd_mul(dd_mul(pm_s, pm_s), (n * n, 0.0))
+    w = dd_div((2.0 * omx2s[0], 2.0 * omx2s[1]), den)
+    nodes = xs_[0] + xs_[1]
+    weights = w[0] + w[1]
+    out: list = [None] * len(ns)
+    for k, i in enumerate(order):
+        s = slice(starts[k], starts[k] + ns[i])
+        t_, w_ = nodes[s].copy(), weights[s].copy()
+        t_.setflags(write=False)
+        w_.setflags(write=False)
+        out[i] = (t_, w_)
+    return out
+
+
+def gauss_legendre(n: int) -> tuple[NDArray, NDArray]:
+    """n-point Gauss-Legendre nodes (ascending) and weights on [-1, 1], rounded correctly (read-only arrays)."""
+    return gauss_legendre_many([n])[0]
