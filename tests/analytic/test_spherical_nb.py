@@ -51,6 +51,28 @@ def test_plan_equals_numpy():
         np.testing.assert_allclose(gc[:nt], g[:nt], rtol=4e-16, atol=0)
 
 
+def test_plan_rejection_premise():
+    """_plan rejects a radius as soon as both parts of the term grow past n0 = max(2, ceil(mu)); that
+    every later term is then larger rests on the ratios |f_n / f_{n-1}|, |g_n / g_{n-1}| of the
+    recurrence not decreasing from n0 on (here in logs, from the magnitude recurrences, k up to 10), and
+    the plans equal numpy's on 3,000 more k (the rule rejects radii about 20 terms sooner)."""
+    for k in np.concatenate([np.linspace(1e-6, 10.0, 4001), np.geomspace(1e-8, 1e-3, 50)]):
+        mu = 0.25 * k * k
+        n = np.arange(1, nb._NCOEF)
+        c = np.hypot(-2.0 * n + 1.0, mu)  # |i mu - 2n + 1|
+        lg = np.log(0.5 * k) + np.concatenate([[0.0], np.cumsum(np.log(np.hypot(mu, 2.0 * n)) + np.log(c)
+                                                                - np.log(2.0 * n))])
+        lf = np.concatenate([[0.0], np.log(k) + np.log(c) + lg[:-1] - np.log(4.0 * n)])
+        n0 = max(2, int(np.ceil(mu)))
+        assert np.diff(np.diff(lg)[n0 - 1:]).min() >= -1e-12, k
+        assert np.diff(np.diff(lf)[n0 - 1:]).min() >= -1e-12, k
+    rng = np.random.default_rng(12)
+    fc = np.empty(nb._NCOEF, complex)
+    gc = np.empty(nb._NCOEF, complex)
+    for k in rng.uniform(1e-3, 9.999, 3000):
+        assert nb._plan(float(k), fc, gc) == spherical._asym_plan(float(k)), k
+
+
 def _k_below_10(rng, K, x0, x1, T):
     """omega0, omega_dot with k = g / sqrt(U) in (0.05, 9.9) and x = s / sqrt(U) going from about
     x0 to x1 over [0, T] (s = r0 + U t; torque along a random axis)."""

@@ -125,11 +125,17 @@ def _plan(k, fc, gc):
     fa[0], ga[0] = 1.0, abs(0.5 * k)
     nc = 1  # coefficients computed
     stop = _NCOEF  # first index past the 1e250 stop (those entries are inf in the numpy path)
+    # From n0 on, the ratios |f_n / f_{n-1}| and |g_n / g_{n-1}| of the recurrence do not decrease
+    # (checked for k in [1e-8, 10] on a grid of 2e4 values, up to n = 140): once both parts of the
+    # term grow there, every later term is larger, so a radius without a term below 1e-17 by then
+    # never gets one, and is rejected as the numpy path rejects it after all 140 terms.
+    n0 = max(2, int(math.ceil(mu)))
     Xc = 8.0
     while Xc < 1e8:
         xi2 = 1.0 / (Xc * Xc)
         pw = 1.0
         tmin = np.inf
+        ap = bp = np.inf
         for n in range(_NCOEF):
             if n >= stop:
                 break
@@ -145,11 +151,15 @@ def _plan(k, fc, gc):
                 nc = n + 1
                 if ga[n] > 1e250 or fa[n] > 1e250:
                     stop = n + 1
-            term = max(fa[n], ga[n] / Xc) * pw
+            ta, tb = fa[n] * pw, ga[n] / Xc * pw
+            term = max(ta, tb)
             if not term < 4.0:
                 break
             if term < 1e-17:
                 return Xc, n + 1
+            if n >= n0 and ta > ap and tb > bp:
+                break
+            ap, bp = ta, tb
             # past its smallest term the divergent series only grows (term ratio ~ 2n / X^2): a radius
             # whose terms have grown 1e3-fold from their minimum never reaches 1e-17 (saves the
             # numpy path's evaluation of all 140 terms for a rejected radius)
