@@ -342,12 +342,30 @@ def _j0(x, a, b, tab):
 
 
 @_jit
+def _n_closed(x, X, a, b, fb, tab):
+    """The by-parts closed form of ``chirp.n_integral_array`` (``|a| X >= 1``), ``fb = F_0(b X)`` given."""
+    return (complex(math.cos(a * X), math.sin(a * X)) * x * fb - x * _fn((b - a) * X, 0, tab)) / complex(0.0, a)
+
+
+@_jit
+def _n_integral_pair(x, mu, rho, kappa, tab):
+    """``_n_integral`` at (x; mu, rho) and (x; kappa, -rho): (N1, N2, ok). Where both take the closed form,
+    ``F_0(-rho X) = conj F_0(rho X)`` (exactly: ``_fn`` conjugates for a negative argument) is not formed again."""
+    X = 0.5 * x * x
+    if abs(mu) * X >= 1.0 and abs(kappa) * X >= 1.0:
+        fr = _fn(rho * X, 0, tab)
+        return _n_closed(x, X, mu, rho, fr, tab), _n_closed(x, X, kappa, -rho, fr.conjugate(), tab), True
+    n1, o1 = _n_integral(x, mu, rho, tab)
+    n2, o2 = _n_integral(x, kappa, -rho, tab)
+    return n1, n2, o1 and o2
+
+
+@_jit
 def _n_integral(x, a, b, tab):
     """``chirp.n_integral_array`` at one point: (N(x; a, b), ok)."""
     X = 0.5 * x * x
     if abs(a) * X >= 1.0:
-        return (complex(math.cos(a * X), math.sin(a * X)) * x * _fn(b * X, 0, tab)
-                - x * _fn((b - a) * X, 0, tab)) / complex(0.0, a), True
+        return _n_closed(x, X, a, b, _fn(b * X, 0, tab), tab), True
     if abs(b) * X <= 16.0:
         acc = 0j
         x3 = x * x * x
@@ -496,8 +514,11 @@ def _t_pair(br, q, x, X, b, lam1, p1, lam2, p2, tab):
             s22 += sh * ch * W2
         R1 = complex(-2.0 * s11, 2.0 * s12)
         R2 = complex(-2.0 * s21, 2.0 * s22)
-        v1 = x / complex(0.0, b) * (R1 / (c1 * p1) - _f0_minus_one(lam1 * X, tab) * _e_p(p1))
-        v2 = x / complex(0.0, b) * (R2 / (c2 * p2) - _f0_minus_one(lam2 * X, tab) * _e_p(p2))
+        g1 = _f0_minus_one(lam1 * X, tab)
+        # Eq. 84's pair has lam2 = -lam1 (opposite conjugations of Eq. 39): F_0 - 1 there is the conjugate, exactly
+        g2 = g1.conjugate() if lam2 == -lam1 else _f0_minus_one(lam2 * X, tab)
+        v1 = x / complex(0.0, b) * (R1 / (c1 * p1) - g1 * _e_p(p1))
+        v2 = x / complex(0.0, b) * (R2 / (c2 * p2) - g2 * _e_p(p2))
         return v1, v2
     e4 = complex(math.cos(0.25 * math.pi), math.sin(0.25 * math.pi))
     n = _TSD_N[q]
@@ -528,8 +549,10 @@ def _t_pair(br, q, x, X, b, lam1, p1, lam2, p2, tab):
     b15 = beta ** -1.5
     eb = 0.5j * complex(math.cos(beta), math.sin(beta))
     R0 = 0.25 * math.pi * e4 * math.sqrt(math.pi / beta)
-    F1 = _fn(lam1 * X, 0, tab) * _e_p(p1)
-    F2 = _fn(lam2 * X, 0, tab) * _e_p(p2)
+    f1 = _fn(lam1 * X, 0, tab)
+    f2 = f1.conjugate() if lam2 == -lam1 else _fn(lam2 * X, 0, tab)  # as for F_0 - 1 above
+    F1 = f1 * _e_p(p1)
+    F2 = f2 * _e_p(p2)
     R1 = R0 - (0.5j / c1) * ray1 / beta - path1 * b15 * (eb * c1 * e4.conjugate())
     R2 = R0 - (0.5j / c2) * ray2 / beta - path2 * b15 * (eb * c2 * e4.conjugate())
     return x / complex(0.0, b) * (R1 / (c1 * p1) - F1), x / complex(0.0, b) * (R2 / (c2 * p2) - F2)
@@ -665,11 +688,9 @@ def _case(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out):
         II_mu = ((tau * im1 - i1m1) - (tau0 * im0 - i1m0)) - dtau * im0
         II_ka = ((tau * ik1 - i1k1) - (tau0 * ik0 - i1k0)) - dtau * ik0
         # int [J0(u; a, b) - J0(tau0; a, b)] du, int_0^x J0 = x J0 - N
-        Nm0, o0 = _n_integral(tau0, mu, rho, tab)
-        Nm1, o1 = _n_integral(tau, mu, rho, tab)
-        Nk0, o2 = _n_integral(tau0, kappa, -rho, tab)
-        Nk1, o3 = _n_integral(tau, kappa, -rho, tab)
-        if not (o0 and o1 and o2 and o3):
+        Nm0, Nk0, o0 = _n_integral_pair(tau0, mu, rho, kappa, tab)
+        Nm1, Nk1, o1 = _n_integral_pair(tau, mu, rho, kappa, tab)
+        if not (o0 and o1):
             return False
         IJ_mu = ((tau * Jm1 - Nm1) - (tau0 * Jm0 - Nm0)) - dtau * Jm0
         IJ_ka = ((tau * Jk1 - Nk1) - (tau0 * Jk0 - Nk0)) - dtau * Jk0
@@ -686,8 +707,8 @@ def _case(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out):
             Tm0, Tk0, p5 = _chirp_int_j0_pair(tau0, lam, mu, rho, kappa, -rho, tab)
             if not (p0 and p1 and p2 and p3 and p4 and p5):
                 return False
-            S_mu = (Sm1 - Sm0) - _i0a(tau0, -mu, tab) * E_lam
-            S_ka = (Sk1 - Sk0) - _i0a(tau0, -kappa, tab) * E_lam
+            S_mu = (Sm1 - Sm0) - im0 * E_lam  # im0 = I_0(tau0; -mu), ik0 = I_0(tau0; -kappa) (the angles')
+            S_ka = (Sk1 - Sk0) - ik0 * E_lam
             T_mu = (Tm1 - Tm0) - Jm0 * E_lam
             T_ka = (Tk1 - Tk0) - Jk0 * E_lam
             int_e_Iphi = k1 * (A1 * S_mu + F * T_mu) + k2 * (A1.conjugate() * S_ka + F.conjugate() * T_ka)
