@@ -49,64 +49,41 @@ def gauss_legendre_many(ns) -> list[tuple[NDArray, NDArray]]:
 
 
 def _compute(ns: list[int]) -> list[tuple[NDArray, NDArray]]:
-    """The rules of ``ns`` (distinct), nodes and weights rounded once from double-double."""
-    ns = [int(n) for n in ns]
-    if any(n < 2 for n in ns):
+    """The rules of ``ns`` (distinct, ascending), nodes and weights rounded once from double-double."""
+    if ns[0] < 2:
         raise ValueError("gauss_legendre: n must be >= 2")
-    order = np.argsort(ns, kind="stable")
-    starts = []
-    xs, nn = [], []
-    pos = 0
-    for i in order:
-        x0, _ = roots_legendre(ns[i])
-        starts.append(pos)
-        xs.append(np.asarray(x0, dtype=float))
-        nn.append(np.full(ns[i], ns[i]))
-        pos += ns[i]
-    x = np.concatenate(xs)
-    n_of = np.concatenate(nn)  # non-decreasing: the nodes still recurring at step j are a suffix
-    p0 = (np.ones_like(x), np.zeros_like(x))  # P_{j-2}
-    p1 = (x.copy(), np.zeros_like(x))  # P_{j-1}
-    Pn = [np.empty_like(x), np.empty_like(x)]
-    Pm = [np.empty_like(x), np.empty_like(x)]
-    Pm2 = np.empty_like(x)
-    jmax = int(n_of.max())
-    for j in range(2, jmax + 1):
-        a = int(np.searchsorted(n_of, j))  # nodes of rules with n >= j
-        xa = x[a:]
-        q0 = (p0[0][a:], p0[1][a:])
-        q1 = (p1[0][a:], p1[1][a:])
-        t = dd_mul(dd_mul(q1, (xa, 0.0)), (float(2 * j - 1), 0.0))
+    x = np.concatenate([roots_legendre(n)[0] for n in ns])
+    n_of = np.repeat(ns, ns)  # ascending: the nodes still recurring at step j are a suffix
+    p0 = [np.ones_like(x), np.zeros_like(x)]  # P_{j-2}, double-double
+    p1 = [x.copy(), np.zeros_like(x)]  # P_{j-1}
+    for j in range(2, ns[-1] + 1):
+        a = int(np.searchsorted(n_of, j))  # nodes of rules with n >= j; the others keep P_n, P_{n-1}
+        q0, q1 = (p0[0][a:], p0[1][a:]), (p1[0][a:], p1[1][a:])
+        t = dd_mul(dd_mul(q1, (x[a:], 0.0)), (float(2 * j - 1), 0.0))
         u = dd_mul(q0, (float(j - 1), 0.0))
         pj = dd_div(dd_add(t, (-u[0], -u[1])), (float(j), 0.0))
-        done = n_of[a:] == j  # rules whose P_n this is
-        if np.any(done):
-            Pn[0][a:][done], Pn[1][a:][done] = pj[0][done], pj[1][done]
-            Pm[0][a:][done], Pm[1][a:][done] = q1[0][done], q1[1][done]
-            Pm2[a:][done] = q0[0][done] + q0[1][done]
-        p0 = (np.concatenate([p0[0][:a], q1[0]]), np.concatenate([p0[1][:a], q1[1]]))
-        p1 = (np.concatenate([p1[0][:a], pj[0]]), np.concatenate([p1[1][:a], pj[1]]))
+        for k in (0, 1):
+            p0[k][a:] = p1[k][a:]
+            p1[k][a:] = pj[k]
     n = n_of.astype(float)
+    pn, pm = p1[0] + p1[1], p0[0] + p0[1]  # P_n, P_{n-1} at the rounded nodes
+    pm2 = ((2.0 * n - 1.0) * x * pm - n * pn) / (n - 1.0)  # P_{n-2}: the recurrence backwards (only for P_{n-1}')
     omx2 = dd_mul(two_sum(1.0, -x), two_sum(1.0, x))  # 1 - x^2, exact products of exact sums
-    pn = Pn[0] + Pn[1]
-    pm = Pm[0] + Pm[1]
     dpn = n * (pm - x * pn) / omx2[0]  # P_n' (x) (1 - x^2) = n (P_{n-1} - x P_n)
     delta = -pn / dpn  # Newton step, about 1 ulp of x
     xs_ = two_sum(x, delta)
-    dpm = (n - 1.0) * (Pm2 - x * pm) / omx2[0]  # P_{n-1}'(x)
-    pm_s = dd_add((Pm[0], Pm[1]), two_sum(dpm * delta, 0.0))
+    dpm = (n - 1.0) * (pm2 - x * pm) / omx2[0]  # P_{n-1}'(x)
+    pm_s = dd_add((p0[0], p0[1]), two_sum(dpm * delta, 0.0))
     omx2s = dd_mul(dd_add((1.0, 0.0), (-xs_[0], -xs_[1])), dd_add((1.0, 0.0), xs_))
     den = dd_mul(dd_mul(pm_s, pm_s), (n * n, 0.0))
     w = dd_div((2.0 * omx2s[0], 2.0 * omx2s[1]), den)
-    nodes = xs_[0] + xs_[1]
-    weights = w[0] + w[1]
-    out: list = [None] * len(ns)
-    for k, i in enumerate(order):
-        s = slice(starts[k], starts[k] + ns[i])
-        t_, w_ = nodes[s].copy(), weights[s].copy()
+    nodes, weights = xs_[0] + xs_[1], w[0] + w[1]
+    out = []
+    for s in np.split(np.arange(x.size), np.cumsum(ns)[:-1]):
+        t_, w_ = nodes[s], weights[s]
         t_.setflags(write=False)
         w_.setflags(write=False)
-        out[i] = (t_, w_)
+        out.append((t_, w_))
     return out
 
 
