@@ -17,28 +17,32 @@ from rigidspin.special import chirp
 from rigidspin.special.gauss import gauss_legendre, gauss_legendre_many
 
 
-def _mp_rule(n: int):
+def _mp_legendre(n, x):
+    """P_n(x) and P_n'(x) in mpmath by the three-term recurrence."""
+    p0, p1 = mp.mpf(1), x
+    for k in range(2, n + 1):
+        p0, p1 = p1, ((2 * k - 1) * x * p1 - (k - 1) * p0) / k
+    return p1, n * (x * p1 - p0) / (x * x - 1)
+
+
+def _mp_node(n, x, iterations=60):
+    """A root of P_n by Newton's method from x, and its weight 2 / ((1 - x^2) P_n'(x)^2), 40 digits."""
     mp.mp.dps = 40
-    xs, ws = [], []
-    for i in range(1, n + 1):
-        x = mp.cos(mp.pi * (i - mp.mpf(1) / 4) / (n + mp.mpf(1) / 2))
-        for _ in range(60):
-            p0, p1 = mp.mpf(1), x
-            for k in range(2, n + 1):
-                p0, p1 = p1, ((2 * k - 1) * x * p1 - (k - 1) * p0) / k
-            dp = n * (x * p1 - p0) / (x * x - 1)
-            dx = p1 / dp
-            x -= dx
-            if abs(dx) < mp.mpf(10) ** -36:
-                break
-        p0, p1 = mp.mpf(1), x
-        for k in range(2, n + 1):
-            p0, p1 = p1, ((2 * k - 1) * x * p1 - (k - 1) * p0) / k
-        dp = n * (x * p1 - p0) / (x * x - 1)
-        xs.append(x)
-        ws.append(2 / ((1 - x * x) * dp * dp))
-    order = sorted(range(n), key=lambda i: xs[i])
-    return [xs[i] for i in order], [ws[i] for i in order]
+    for _ in range(iterations):
+        p, dp = _mp_legendre(n, x)
+        dx = p / dp
+        x -= dx
+        if abs(dx) < mp.mpf(10) ** -36:
+            break
+    dp = _mp_legendre(n, x)[1]
+    return x, 2 / ((1 - x * x) * dp * dp)
+
+
+def _mp_rule(n: int):
+    """The n-point rule from Tricomi's initial guesses, ascending."""
+    mp.mp.dps = 40
+    rule = sorted(_mp_node(n, mp.cos(mp.pi * (i - mp.mpf(1) / 4) / (n + mp.mpf(1) / 2))) for i in range(1, n + 1))
+    return [x for x, _ in rule], [w for _, w in rule]
 
 
 @pytest.mark.parametrize("n", [2, 3, 8, 16, 24, 31, 32, 40, 64, 96])
@@ -70,23 +74,12 @@ def test_many_equals_single_and_caches():
 
 def test_large_rule_spot_check():
     """n = 440 (the largest rule of the J_0 quadrature): the end and middle nodes against mpmath."""
-    mp.mp.dps = 40
     n = 440
     t, w = gauss_legendre(n)
     for i in (0, 1, 219):
-        x = mp.mpf(t[i])
-        for _ in range(5):  # Newton from the rounded node
-            p0, p1 = mp.mpf(1), x
-            for k in range(2, n + 1):
-                p0, p1 = p1, ((2 * k - 1) * x * p1 - (k - 1) * p0) / k
-            dp = n * (x * p1 - p0) / (x * x - 1)
-            x -= p1 / dp
-        p0, p1 = mp.mpf(1), x
-        for k in range(2, n + 1):
-            p0, p1 = p1, ((2 * k - 1) * x * p1 - (k - 1) * p0) / k
-        dp = n * (x * p1 - p0) / (x * x - 1)
+        x, wx = _mp_node(n, mp.mpf(t[i]), iterations=5)  # Newton from the rounded node
         assert t[i] == float(x)
-        assert w[i] == float(2 / ((1 - x * x) * dp * dp))
+        assert w[i] == float(wx)
 
 
 def test_chirp_tables_use_these_rules():
