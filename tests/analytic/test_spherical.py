@@ -607,3 +607,90 @@ def test_weak_torque_adiabatic_long_horizon(U):
     wd = U * np.array([0.3, 0.5, -0.8])
     Rr = _mp_oblique(LONG, w0, wd, method="adiabatic", dps=60)
     assert rotation_angle_between(sphere_attitude(LONG, w0, wd), Rr).max() <= DD_LEVEL
+
+
+# --------------------------------------------------------------------------
+# the middle stepped from x = 0: Phi_+(0) and the connection N in closed form
+# --------------------------------------------------------------------------
+def test_arg_gamma_against_mpmath():
+    """Im ln Gamma(x0 + i y), x0 = 1/2, 1, y in [0, 12.5] (mu = 2y < 25 for k < 10), and beyond:
+    within 2e-15 absolute of 40-digit mpmath (seen 9.4e-16; the values reach ~20, 80 at y = 40)."""
+    from rigidspin.analytic.spherical import _arg_gamma
+
+    rng = np.random.default_rng(41)
+    y = np.concatenate([[0.0, 1e-300, 12.5], np.geomspace(1e-12, 12.5, 40), rng.uniform(0.0, 12.5, 160)])
+    big = rng.uniform(12.5, 40.0, 20)
+    with mp.workdps(40):
+        for x0 in (0.5, 1.0):
+            for ys, tol in ((y, 2e-15), (big, 4e-15)):
+                hi, lo = _arg_gamma(x0, (ys, np.zeros_like(ys)))
+                ref = [mp.im(mp.loggamma(mp.mpf(x0) + 1j * mp.mpf(float(v)))) for v in ys]
+                err = max(abs(float(mp.mpf(float(h)) + mp.mpf(float(q)) - r)) for h, q, r in zip(hi, lo, ref))
+                assert err <= tol, (x0, err)
+
+
+def _mp_phi_plus(k, x):
+    """First column of Phi_+ at x (40 digits): exp(-pi mu/4) D_{i mu}(e^{-i pi/4} x) and
+    (2 / (i k)) times its derivative minus x / k times it (from (*))."""
+    with mp.workdps(40):
+        m, kk, xx = mp.mpf(float(k)) ** 2 / 4, mp.mpf(float(k)), mp.mpf(float(x))
+        c, z = mp.exp(-mp.pi * m / 4), mp.exp(-1j * mp.pi / 4)
+        chi1 = c * mp.pcfd(1j * m, z * xx)
+        d = c * mp.diff(lambda v: mp.pcfd(1j * m, z * v), xx)
+        return complex(chi1), complex(2 / (1j * kk) * d - xx * chi1 / kk)
+
+
+def test_origin_column_and_connection_against_weber_functions():
+    """Phi_+(0) (closed form) against mpmath's D_nu within 2e-15 (seen 1.1e-15); the connection
+    N: Phi_-(x) N (the 1/x expansion at x <= -X times N) equals Phi_+ continued there (mpmath)
+    within 2e-15 (seen 7.8e-16), and |N_11| is the Landau-Zener amplitude e^{-pi k^2/4}."""
+    from rigidspin.analytic import spherical as sp
+    from rigidspin.special.eft import dd_add, dd_mul, reduce_2pi
+    from rigidspin.special.eft import two_prod as _two_prod
+
+    rng = np.random.default_rng(42)
+    for k in np.concatenate([[1e-4, 0.05, 9.99], rng.uniform(0.1, 9.9, 9)]):
+        mu = np.array([0.25 * k * k])
+        a, b, na, nb = sp._origin_column((mu, np.zeros(1)))
+        ra, rb = _mp_phi_plus(k, 0.0)
+        assert abs(a[0] - ra) <= 2e-15 and abs(b[0] - rb) <= 2e-15, k
+        assert na[0] == pytest.approx(np.exp(-np.pi * mu[0]), rel=1e-15, abs=0)
+        assert abs(abs(na[0]) ** 2 + abs(nb[0]) ** 2 - 1.0) <= 1e-15
+        X, nt = sp._asym_plan(float(k))
+        x = -1.3 * X
+        # Theta(x) = x^2/4 + mu ln|x| in double-double (a double sum of ~140 rad is off by 1e-14)
+        q = dd_mul(_two_prod(np.array([x]), np.array([x])), (0.25, 0.0))
+        th = reduce_2pi(*dd_add(q, dd_mul((mu, np.zeros(1)), sp._dd_log((np.array([-x]), np.zeros(1))))))
+        F = sp._asym_fund(np.array([x]), float(k), nt, th)[0] @ sp._su2(na, nb)[0]
+        ra, rb = _mp_phi_plus(k, x)
+        assert abs(F[0, 0] - ra) <= 2e-15 and abs(F[1, 0] - rb) <= 2e-15, k
+
+
+@pytest.mark.parametrize("k", [3.3, 8.7])
+@pytest.mark.parametrize(
+    "layout",
+    [
+        (0.9, [2.0]),  # positive side walked down from X
+        (0.2, [1.5, 0.6]),  # positive side walked up from x = 0
+        (-0.9, [1.2, -0.5]),  # negative side walked up from -X (F(-X) = Phi_-(-X) N)
+        (-0.2, [1.4, -0.8]),  # negative side walked down from x = 0
+        (0.3, [-1.5, -0.7, 0.7, 1.5]),  # points past -X (N) and in the middle on both sides
+    ],
+)
+def test_full_middle_layouts_against_weber_functions(k, layout):
+    """x-ranges reaching past X with points in the middle: the scalar path (middle stepped from
+    x = 0) and the numpy batch path (each side walked from 0 or from +-X, whichever is shorter;
+    the layouts above take each of the four starts) against the 50-digit Weber functions."""
+    from rigidspin.analytic import spherical as sp
+
+    X, _ = sp._asym_plan(k)
+    x0, xs = layout
+    U = 1e-3
+    w0, wd = _case_kx(k, x0 * X, U)
+    t = (np.array(xs) * X - x0 * X) / np.sqrt(U)
+    Rr = _mp_oblique(t, w0, wd, dps=50 + int(0.2 * k * k))
+    _, Rs = sphere(t, 1.0, wd, w0)
+    _, Rb, bad = sp.sphere_batch(t, np.array([1.0]), wd[None], w0[None], engine="numpy")
+    assert not bad.any()
+    assert rotation_angle_between(Rs, Rr).max() <= MIDDLE_LEVEL
+    assert rotation_angle_between(Rb[0], Rr).max() <= MIDDLE_LEVEL

@@ -92,9 +92,10 @@ def _k_below_10(rng, K, x0, x1, T):
 
 @pytest.mark.parametrize("n", [1, 5])
 @pytest.mark.parametrize("layout", [(-0.3, 25.0), (2.0, 5.0), (-4.0, 3.0), (30.0, -30.0), (-25.0, -40.0),
-                                    (40.0, 60.0), (-12.0, 0.5)])
+                                    (40.0, 60.0), (-12.0, 0.5), (9.5, 20.0), (-9.5, 20.0), (5.0, -20.0)])
 def test_k_below_10_layouts(layout, n):
-    """k < 10 route: points inside the middle only, crossing it either way, one side only."""
+    """k < 10 route: points inside the middle only, crossing it either way, one side only; the
+    middle walked from x = 0 or from an end +-X of it on either side."""
     rng = np.random.default_rng(abs(hash(layout)) % 2**32)
     T = 50.0
     w0, wd = _k_below_10(rng, 300, *layout, T)
@@ -218,3 +219,22 @@ def test_threaded_kernel_is_bitwise_the_serial_kernel(n):
             assert W.tobytes() == W1.tobytes() and b.tobytes() == b1.tobytes(), m
     finally:
         numba.set_num_threads(n0)
+
+
+def test_origin_and_arg_gamma_equal_numpy():
+    """The kernel's Phi_+(0), N (``_origin``) and Im ln Gamma (``_arg_gamma``): the numpy
+    reference's operations (spherical._origin_column, _arg_gamma, checked against mpmath in
+    test_spherical.py), equal within 2 ulp-level units (4e-16 absolute)."""
+    rng = np.random.default_rng(43)
+    mu = np.concatenate([[0.0, 1e-300, 24.99], 0.25 * rng.uniform(0.0, 10.0, 400) ** 2])
+    ml = mu * rng.uniform(-1e-16, 1e-16, mu.size)
+    for x0 in (0.5, 1.0):
+        h, lo = spherical._arg_gamma(x0, (0.5 * mu, 0.5 * ml))
+        for j in range(mu.size):
+            gh, gl = nb._arg_gamma(x0, 0.5 * mu[j], 0.5 * ml[j])
+            assert abs((gh - h[j]) + (gl - lo[j])) <= 4e-16, (x0, mu[j])
+    a, b, na, nbc = spherical._origin_column((mu, ml))
+    for j in range(mu.size):
+        ka, kb, kna, knb = nb._origin(mu[j], ml[j])
+        assert abs(ka - a[j]) <= 4e-16 and abs(kb - b[j]) <= 4e-16, mu[j]
+        assert abs(kna - na[j]) <= 4e-16 and abs(knb - nbc[j]) <= 4e-16, mu[j]

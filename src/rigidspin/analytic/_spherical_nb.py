@@ -15,7 +15,10 @@ time in a compiled loop instead of padded across cases:
   :mod:`rigidspin.special.eft` and of spherical's ``_dd_log``), reduced mod 2 pi;
 * the Taylor-stepped middle with the nodes of :func:`spherical._node_offsets` (the step rule
   of :func:`spherical._step_size`), the nearest node to each point (same tie rules) and one
-  last Taylor step from it.
+  last Taylor step from it; where the x-range reaches past X, each side of x = 0 walked from
+  Phi_+(0) or from the expansion at +-X as the numpy path chooses, with Phi_+(0) and the
+  connection N in closed form (:func:`_origin`, :func:`_arg_gamma`: the operations of
+  spherical's ``_origin_column`` and ``_arg_gamma``).
 
 Every fundamental matrix of (*) is ``c [[a, -conj b], [b, conj a]]`` (the generator
 ``(i/2)(x sz + k sx)`` is anti-Hermitian and traceless, and the asymptotic solutions are built
@@ -49,6 +52,7 @@ from ..special._eft_nb import two_prod as _two_prod
 from ..special._eft_nb import two_sum as _two_sum
 from ..special.eft import TWO_PI
 from ._common import PARALLEL_LOCK
+from .spherical import _STIRLING as _STIRLING_T
 
 __all__ = ["propagator_chi_batch", "attitude_batch"]
 
@@ -109,6 +113,70 @@ def _dd_log(vh, vl):
     eh, el = math.ldexp(eh, ni), math.ldexp(el, ni)
     dh, dl = _dd_add(vh, vl, -eh, -el)
     return _two_sum(l0, (dh + dl) / eh)
+
+
+_STIRLING = np.array(_STIRLING_T)
+_R_STIRLING = 10.0
+_PI4_HI, _PI4_LO = 0.7853981633974483, 3.061616997868383e-17
+
+
+@njit(cache=True)
+def _arg_gamma(x0, yh, yl):
+    """spherical._arg_gamma for one y: Im ln Gamma(x0 + i y) as a double-double pair."""
+    R = _R_STIRLING
+    n = max(0.0, math.ceil(math.sqrt(max(R * R - yh * yh, 0.0)) - x0))
+    sh, sl = 0.0, 0.0
+    j = 0
+    while j < n:
+        a = x0 + j
+        if j + 1 < n:
+            re, im = a * (a + 1.0) - yh * yh, yh * (2.0 * a + 1.0)
+        else:
+            re, im = a, yh
+        sh, sl = _dd_add(sh, sl, math.atan2(im, re), 0.0)
+        j += 2
+    r = x0 + n
+    qh, ql = _two_prod(r, r)
+    ph, pl = _two_prod(yh, yh)
+    qh, ql = _dd_add(qh, ql, ph, pl)  # |w|^2
+    lh, ll = _dd_log(qh, ql)
+    th, tl = _dd_mul(yh, yl, 0.5 * lh, 0.5 * ll)  # y ln|w|
+    ph, pl = _two_prod(r - 0.5, math.atan2(yh, r))
+    th, tl = _dd_add(th, tl, ph, pl)
+    th, tl = _dd_add(th, tl, -yh, -yl)
+    th, tl = _dd_add(th, tl, -sh, -sl)
+    u = 1.0 / complex(r, yh)
+    u2 = u * u
+    c = complex(_STIRLING[-1], 0.0)
+    for m in range(_STIRLING.size - 2, -1, -1):
+        c = c * u2 + _STIRLING[m]
+    return _dd_add(th, tl, (c * u).imag, 0.0)
+
+
+@njit(cache=True)
+def _origin(muh, mul):
+    """spherical._origin_column for one mu: (a, b) of Phi_+(0), and N's first column (real, complex)."""
+    yh, yl = 0.5 * muh, 0.5 * mul
+    lh, ll = _dd_mul(yh, yl, _LN2_HI, _LN2_LO)
+    gh, gl = _arg_gamma(0.5, yh, yl)
+    al = _reduce_2pi(*_dd_add(lh, ll, gh, gl))
+    gh, gl = _arg_gamma(1.0, yh, yl)
+    gh, gl = _dd_add(lh, ll, gh, gl)
+    be = _reduce_2pi(*_dd_add(gh, gl, -_PI4_HI, -_PI4_LO))
+    pm = math.pi * (yh + yh)
+    e = math.exp(-pm)
+    a = math.sqrt(0.5 + 0.5 * e) * complex(math.cos(al), math.sin(al))
+    b = math.sqrt(-0.5 * math.expm1(-pm)) * complex(math.cos(be), math.sin(be))
+    return a, b, e, 2.0 * a * b
+
+
+@njit(cache=True, inline="always")
+def _sweep(x, k):
+    """spherical._sweep_phase for one point."""
+    x = abs(x)
+    if k > 0:
+        return 0.25 * (x * math.sqrt(x * x + k * k) + k * k * math.asinh(x / k))
+    return 0.25 * x * x
 
 
 # ---------------------------------------------------------------------------
@@ -278,7 +346,7 @@ def _walk(xa, db, k, a, b, dq, isq, upward, extra, bd, ba, bb):
 
 @njit(cache=True)
 def _one(i, t1, r0h, r0l, g2h, g2l, Uh, Ul, k, W, bad, ta, sh, sl, x, dm, oa, ob, mid, isq, bd, ba, bb, bd2, ba2,
-         bb2, fc, gc):
+         bb2, fc, gc, xp):
     """Case i into ``W[i]`` and ``bad[i]`` (the rest: scratch arrays of P = N + 1 entries, and the
     expansion's coefficients)."""
     N = t1.size
@@ -288,7 +356,6 @@ def _one(i, t1, r0h, r0l, g2h, g2l, Uh, Ul, k, W, bad, ta, sh, sl, x, dm, oa, ob
     sq = math.sqrt(uh)
     sqh, sql = _dd_sqrt(uh, ul)
     muh, mul = _dd_div(g2h[i], g2l[i], 4.0 * uh, 4.0 * ul)  # mu = k^2 / 4 = g^2 / (4U)
-    mu = 0.25 * kk * kk
     X, nt = _plan(kk, fc, gc)
     lo, hi = np.inf, -np.inf
     for j in range(P):
@@ -299,12 +366,10 @@ def _one(i, t1, r0h, r0l, g2h, g2l, Uh, Ul, k, W, bad, ta, sh, sl, x, dm, oa, ob
         lo, hi = min(lo, x[j]), max(hi, x[j])
     one_side = (hi >= X and lo >= X) or (hi <= -X and lo <= -X)
     full = (not one_side) and (hi >= X or lo <= -X)
-    any_neg = False
     ok = True
     for j in range(P):
         pos, neg = x[j] >= X, x[j] <= -X
         mid[j] = not (pos or neg)
-        any_neg |= neg
         if pos or neg:
             # Theta = s^2/(4U) + mu ln|x| in double-double, reduced mod 2 pi (spherical._Chi.F_at)
             qh, ql = _dd_mul(sh[j], sl[j], sh[j], sl[j])
@@ -321,31 +386,53 @@ def _one(i, t1, r0h, r0l, g2h, g2l, Uh, Ul, k, W, bad, ta, sh, sl, x, dm, oa, ob
         bad[i] = True
         W[i] = np.nan
         return
-    # anchors: X sqrt(U) for the full middle, the t = 0 point (last entry) inside
-    if full:
-        ah, al, xa = X * sq, 0.0, X
-    else:
-        ah, al, xa = sh[P - 1], sl[P - 1], x[P - 1]
-    for j in range(P):
-        if mid[j]:
-            dh, dl = _dd_add(sh[j], sl[j], -ah, -al)
-            dm[j] = (dh + dl) / sq
     na, nb = 1.0 + 0j, 0j  # N of Phi_- N (x <= -X)
     if full:
-        th = (0.25 * X * X + mu * math.log(abs(X))) % (2.0 * np.pi)
-        pa, pb = _asym(X, fc, gc, nt, th)
-        ea, eb = _walk(X, -2.0 * X, kk, pa, pb, dm, mid, False, -2.0 * X if any_neg else np.nan,
-                       bd, ba, bb)
-        if any_neg:  # N = Phi_-(-X)^-1 F(-X)
-            ma, mb = _asym(-X, fc, gc, nt, th)
-            ia, ib = _inv(ma, mb)
-            na, nb = _mul(ia, ib, ea, eb)
+        # per side of x = 0, the walk starts at x = 0 (Phi_+(0) in closed form) or at the end
+        # x = +-X of the middle (the expansion there), whichever sweeps less phase
+        a0, b0, nr, nb = _origin(muh, mul)
+        na = complex(nr, 0.0)
+        qh, ql = _two_prod(X, X)
+        lh, ll = _dd_log(X, 0.0)
+        lh, ll = _dd_mul(muh, mul, lh, ll)
+        thX = _reduce_2pi(*_dd_add(0.25 * qh, 0.25 * ql, lh, ll))  # Theta(X)
+        sX = _sweep(X, kk)
+        for side in (1.0, -1.0):
+            has = False
+            near, far = np.inf, -np.inf
+            for j in range(P):
+                isq[j] = mid[j] and ((x[j] >= 0) if side > 0 else (x[j] < 0))
+                if isq[j]:
+                    has = True
+                    near, far = min(near, side * x[j]), max(far, side * x[j])
+            if not has:
+                continue
+            if sX - _sweep(near, kk) < _sweep(far, kk):
+                xw, db = side * X, side * (near - X)
+                pa, pb = _asym(side * X, fc, gc, nt, thX)
+                if side < 0:
+                    pa, pb = _mul(pa, pb, na, nb)
+            else:
+                xw, db, pa, pb = 0.0, side * far, a0, b0
+            ah = xw * sq
+            for j in range(P):
+                if isq[j]:
+                    dh, dl = _dd_add(sh[j], sl[j], -ah, -0.0)
+                    dm[j] = (dh + dl) / sq
+                    xp[j] = xw
+            _walk(xw, db, kk, pa, pb, dm, isq, db > 0, np.nan, bd, ba, bb)
     elif not one_side:
+        # all points inside the middle: anchored at the t = 0 point (last entry), F = 1 there
+        ah, al, xa = sh[P - 1], sl[P - 1], x[P - 1]
         up_to, dn_to = 0.0, 0.0
         for j in range(P):
-            isq[j] = mid[j] and dm[j] >= 0
             if mid[j]:
+                dh, dl = _dd_add(sh[j], sl[j], -ah, -al)
+                dm[j] = (dh + dl) / sq
+                xp[j] = xa
                 up_to, dn_to = max(up_to, dm[j]), min(dn_to, dm[j])
+        for j in range(P):
+            isq[j] = mid[j] and dm[j] >= 0
         _walk(xa, up_to, kk, 1.0 + 0j, 0j, dm, isq, True, np.nan, bd, ba, bb)
         for j in range(P):
             isq[j] = mid[j] and dm[j] < 0
@@ -355,7 +442,7 @@ def _one(i, t1, r0h, r0l, g2h, g2l, Uh, Ul, k, W, bad, ta, sh, sl, x, dm, oa, ob
                 bd[j], ba[j], bb[j] = bd2[j], ba2[j], bb2[j]
     for j in range(P):
         if mid[j]:
-            oa[j], ob[j] = _tstep(ba[j], bb[j], xa + bd[j], dm[j] - bd[j], kk)
+            oa[j], ob[j] = _tstep(ba[j], bb[j], xp[j] + bd[j], dm[j] - bd[j], kk)
         elif x[j] <= -X:
             oa[j], ob[j] = _mul(oa[j], ob[j], na, nb)
     ia, ib = _inv(oa[P - 1], ob[P - 1])
@@ -377,7 +464,8 @@ def _scratch(t1):
     return (ta, np.empty(P), np.empty(P), np.empty(P), np.empty(P), np.empty(P, np.complex128),
             np.empty(P, np.complex128), np.empty(P, np.bool_), np.empty(P, np.bool_), np.empty(P),
             np.empty(P, np.complex128), np.empty(P, np.complex128), np.empty(P), np.empty(P, np.complex128),
-            np.empty(P, np.complex128), np.empty(_NCOEF, np.complex128), np.empty(_NCOEF, np.complex128))
+            np.empty(P, np.complex128), np.empty(_NCOEF, np.complex128), np.empty(_NCOEF, np.complex128),
+            np.empty(P))
 
 
 #: Cases per block of the threaded loop (one set of work arrays per block).

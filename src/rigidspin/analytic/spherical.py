@@ -48,9 +48,16 @@ Two exact representations of the same solution, switched at
     a double-double exp) and reduced mod 2 pi.
   - ``|x| < X(k)``: Taylor stepping of (*) (polynomial coefficients, an exact
     three-term recurrence for the Taylor coefficients; DLMF 13.29 style),
-    local phase <= 1.5 rad per step; the full middle is stepped once per k and
-    cached; calls whose whole range lies inside it are stepped from t = 0 with
-    offsets formed in double-double.
+    local phase <= 1.5 rad per step.  Where the call's x-range reaches past
+    X, the stepping starts from x = 0, where ``Phi_+`` (the solution of the
+    1/x expansion at +inf) is known in closed form from the Weber functions
+    at the origin (complex Gamma functions, :func:`_origin_column`), as is
+    the connection ``N`` to the expansion at -inf (the Landau-Zener
+    amplitude ``e^{-pi mu}``); a batch case starts each side's walk at 0 or
+    at the end +-X of the middle, whichever sweeps less phase (the scalar
+    path steps the middle from 0 once per k, cached).  Calls whose whole
+    range lies inside it are stepped from t = 0 with offsets formed in
+    double-double.
 
 * ``k >= 10`` (weak torque / strong transverse rate, including U -> 0): the
   uniform superadiabatic (WKB) solution.  The slow solution of the Riccati
@@ -257,18 +264,18 @@ def _step_size(c, k):
 
 
 @functools.lru_cache(maxsize=64)
-def _full_middle(k):
-    """Nodes (offsets from X, down to -X), F there with F(X) = Phi_+(X), and N."""
-    X, nt = _asym_plan(k)
-    mu = 0.25 * k * k
-
-    def phi(x):
-        th = np.mod(0.25 * x * x + mu * np.log(abs(x)), _TWO_PI)
-        return _asym_fund(np.array([x]), k, nt, np.array([th]))[0]
-
-    ds = _node_offsets(X, -2.0 * X, k)
-    Fs = _stepped(X, ds, phi(X), k)
-    N = _inv_su2(phi(-X)) @ Fs[-1]
+def _full_middle(k, mu_hi, mu_lo):
+    """Nodes (offsets from x = 0, -X to X), F there with F(0) = Phi_+(0), and N, for k and
+    ``mu = k^2/4`` (double-double): the middle stepped from its centre, where
+    :func:`_origin_column` gives Phi_+ and N in closed form."""
+    X, _ = _asym_plan(k)
+    a, b, na, nb = (np.asarray(v).reshape(()) for v in _origin_column((np.array([mu_hi]), np.array([mu_lo]))))
+    P0 = _su2(a, b)
+    up = _node_offsets(0.0, X, k)
+    dn = _node_offsets(0.0, -X, k)
+    ds = np.concatenate([dn[::-1], up[1:]])
+    Fs = np.concatenate([_stepped(0.0, dn, P0, k)[::-1], _stepped(0.0, up, P0, k)[1:]])
+    N = _su2(na, nb)
     for arr in (ds, Fs, N):
         arr.setflags(write=False)
     return ds, Fs, N
@@ -351,6 +358,100 @@ def _inv_su2(F):
     return np.conj(np.swapaxes(F, -1, -2)) / det[..., None, None]
 
 
+#: Stirling's series of ln Gamma (DLMF 5.11.1): B_2m / (2m (2m - 1)), m = 1 .. 8; at |w| >= 10
+#: the first omitted term is < 2e-18
+_STIRLING = (1 / 12, -1 / 360, 1 / 1260, -1 / 1680, 1 / 1188, -691 / 360360, 1 / 156, -3617 / 122400)
+_R_STIRLING = 10.0
+_PI4_HI, _PI4_LO = 0.7853981633974483, 3.061616997868383e-17  # pi / 4 as a double-double
+
+
+def _arg_gamma(x0, y):
+    """Im ln Gamma(x0 + i y) (the branch continuous from 0 at y = 0) as a double-double pair.
+
+    ``x0 > 0`` a float, ``y = (hi, lo)`` double-double arrays (M,) with ``hi >= 0``. The
+    recurrence ``ln Gamma(z) = ln Gamma(z + n) - sum_j ln(z + j)`` shifts to ``|w| >= 10``,
+    ``w = z + n`` (the arguments of the ``z + j`` summed two at a time: a product of two has
+    an argument below pi), then Stirling's series,
+    ``Im ln Gamma(w) = y ln|w| + (Re w - 1/2) arg w - y + Im sum_m c_m w^(1 - 2m)``.
+    ``ln|w|`` is a double-double (``|w|^2`` formed exactly), and the sum is carried in
+    double-double, so the result's error is that of the few arctangents, ~1e-15 absolute for
+    ``y <= 12.5`` where the value reaches ~20 (tests/analytic/test_spherical.py, against
+    mpmath); a plain double sum would be off by an ulp of the larger partial terms (~35).
+    """
+    yh, yl = (np.asarray(v, dtype=float) for v in y)
+    R = _R_STIRLING
+    n = np.maximum(0.0, np.ceil(np.sqrt(np.maximum(R * R - yh * yh, 0.0)) - x0))
+    sh, sl = np.zeros_like(yh), np.zeros_like(yh)
+    for j in range(0, int(n.max(initial=0.0)), 2):
+        a = x0 + j
+        two = j + 1 < n
+        # (a + i y)(a + 1 + i y), or a + i y alone for the last of an odd count
+        re = np.where(two, a * (a + 1.0) - yh * yh, a)
+        im = np.where(two, yh * (2.0 * a + 1.0), yh)
+        sh, sl = dd_add((sh, sl), (np.where(j < n, np.arctan2(im, re), 0.0), 0.0))
+    r = x0 + n
+    q = dd_add(_two_prod(r, r), _two_prod(yh, yh))  # |w|^2
+    lh, ll = _dd_log(q)
+    t = dd_mul((yh, yl), (0.5 * lh, 0.5 * ll))  # y ln|w|
+    t = dd_add(t, _two_prod(r - 0.5, np.arctan2(yh, r)))
+    t = dd_add(t, (-yh, -yl))
+    t = dd_add(t, (-sh, -sl))
+    u = 1.0 / (r + 1j * yh)
+    u2 = u * u
+    s = np.full(yh.shape, _STIRLING[-1], dtype=complex)
+    for c in _STIRLING[-2::-1]:
+        s = s * u2 + c
+    return dd_add(t, ((s * u).imag, 0.0))
+
+
+def _origin_column(mu):
+    """First column ``(a, b)`` of ``Phi_+(0)`` and of the connection ``N = Phi_-^-1 Phi_+``.
+
+    ``mu = k^2 / 4`` as a double-double pair of arrays. ``Phi_+`` is the solution of (*) whose
+    1/x expansion holds at ``x -> +inf``; its first component is
+    ``exp(-pi mu / 4) D_{i mu}(e^{-i pi/4} x)`` (the D_nu of DLMF 12.9.1 with
+    ``z^{i mu} exp(-z^2/4) = exp(pi mu/4) exp(i Theta)``), and the second follows from (*),
+    ``chi2 = (2 / (i k)) chi1' - x chi1 / k``. With DLMF 12.2.6-7 at ``z = 0`` and
+    ``|Gamma(1/2 + i y)|^2 = pi / cosh(pi y)``, ``|Gamma(i y)|^2 = pi / (y sinh(pi y))``
+    (DLMF 5.4.3-4, ``y = mu/2``):
+
+        a = sqrt((1 + e^{-pi mu}) / 2) exp(i (mu/2 ln 2 + arg Gamma(1/2 + i mu/2))),
+        b = sqrt((1 - e^{-pi mu}) / 2) exp(i (mu/2 ln 2 + arg Gamma(1 + i mu/2) - pi/4)).
+
+    ``Phi_-(x) = sz Phi_+(-x) sz`` (``sz chi(-x)`` solves (*) and the expansion's f is even,
+    g odd in x), so ``N = sz Phi_+(0)^-1 sz Phi_+(0)`` has the first column
+    ``(|a|^2 - |b|^2, 2 a b) = (e^{-pi mu}, 2 a b)``: the Landau-Zener amplitude in closed
+    form. Checked against mpmath's ``pcfd`` and against stepping (*) from the expansion at X
+    (tests/analytic/test_spherical.py). Returns ``a, b, na, nb`` (complex, complex, float, complex).
+    """
+    yd = (0.5 * np.asarray(mu[0], dtype=float), 0.5 * np.asarray(mu[1], dtype=float))
+    l2 = dd_mul(yd, (_LN2_HI, _LN2_LO))
+    al = reduce_2pi(*dd_add(l2, _arg_gamma(0.5, yd)))
+    be = reduce_2pi(*dd_add(dd_add(l2, _arg_gamma(1.0, yd)), (-_PI4_HI, -_PI4_LO)))
+    pm = np.pi * (yd[0] + yd[0])
+    e = np.exp(-pm)
+    a = np.sqrt(0.5 + 0.5 * e) * np.exp(1j * al)
+    b = np.sqrt(-0.5 * np.expm1(-pm)) * np.exp(1j * be)
+    return a, b, e, 2.0 * a * b
+
+
+def _su2(a, b):
+    """The matrices ``[[a, -conj b], [b, conj a]]`` of first columns (a, b)."""
+    a, b = np.asarray(a, dtype=complex), np.asarray(b, dtype=complex)
+    out = np.empty(a.shape + (2, 2), complex)
+    out[..., 0, 0], out[..., 1, 0] = a, b
+    out[..., 0, 1], out[..., 1, 1] = -np.conj(b), np.conj(a)
+    return out
+
+
+def _sweep_phase(x, k):
+    """``(1/2) int_0^|x| sqrt(s^2 + k^2) ds``, the phase a Taylor walk from 0 to x sweeps (its cost)."""
+    x = np.abs(x)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        v = 0.25 * (x * np.sqrt(x * x + k * k) + k * k * np.arcsinh(x / k))
+    return np.where(k > 0, v, 0.25 * x * x)
+
+
 def _node_offsets(xa, db, k):
     """Taylor-step node offsets d (from 0 to db inclusive) about x = xa + d."""
     ds = [0.0]
@@ -381,9 +482,10 @@ class _Chi:
     """A fundamental matrix F(x) of (*) on the x-range of one call.
 
     F = Phi_+ (asymptotic) for x >= X and Phi_- N for x <= -X; in between
-    Taylor-stepped nodes over the part of [-X, X] the call needs (so the cost
-    is bounded by the middle region, and by the phase actually swept when all
-    points lie inside it).  Any fundamental matrix gives the same propagator
+    Taylor-stepped nodes: over the whole middle from Phi_+(0) (closed form) when
+    the call reaches past X, or over the part the call needs from its t = 0
+    point when all points lie inside it (so the cost is bounded by the middle
+    region, and by the phase actually swept).  Any fundamental matrix gives the same propagator
     ``F(x1) F(x0)^-1``.  Points are given as ``s = s_hi + s_lo`` (rad/s,
     ``x = s / sqrt(U)``); inside the middle region they are located by their
     offset from an anchor, formed in double-double, so that tiny x-ranges far
@@ -409,9 +511,9 @@ class _Chi:
         if (hi >= X and lo >= X) or (hi <= -X and lo <= -X):
             return  # one asymptotic side only
         if hi >= X or lo <= -X:
-            # the whole middle, stepped once per k and cached
-            self._anchor = (X * self.sq, 0.0, X)
-            ds, Fs, self._N = _full_middle(k)
+            # the whole middle, stepped once per k from x = 0 and cached
+            self._anchor = (0.0, 0.0, 0.0)
+            ds, Fs, self._N = _full_middle(k, *self.mud)
         else:
             # anchor at the last point (the initial state, t = 0)
             self._anchor = (float(s_hi[-1]), float(s_lo[-1]), float(x[-1]))
@@ -1264,9 +1366,10 @@ def _walk(xa, db, k, F0, dq, upward_ties):
 
     Returns, per query, the node nearest to it (ties to the larger offset, as the scalar's
     search does) and F there, and F at the last node (the scalar's ``Fs[-1]``).
-    ``upward_ties`` is False for walks towards lower offsets.
+    ``upward_ties`` (a bool, or one per case) is False for walks towards lower offsets.
     """
     J, Q = dq.shape
+    up_t = np.broadcast_to(np.asarray(upward_ties, dtype=bool), (J,))
     sg = np.where(db > 0, 1.0, -1.0)
     tol = 1e-13 * np.maximum(np.abs(db), 1e-300)
     d = np.zeros(J)
@@ -1286,7 +1389,7 @@ def _walk(xa, db, k, F0, dq, upward_ties):
         F[a] = T @ F[a]
         d[a] = dn
         nd = np.abs(dn[:, None] - dq[a])
-        upd = (nd <= dist[a]) if upward_ties else (nd < dist[a])
+        upd = np.where(up_t[a][:, None], nd <= dist[a], nd < dist[a])
         upd &= ~np.isnan(dq[a])
         ai, qi = np.nonzero(upd)
         best_d[a[ai], qi] = dn[ai]
@@ -1298,9 +1401,12 @@ def _walk(xa, db, k, F0, dq, upward_ties):
 
 def _propagator_chi_batch(t1, r0, g2, U, k):
     """W_chi (K, N, 2, 2) for k < _K_ADIABATIC, vectorised over the K cases: each case's 1/x
-    expansion (radius X(k), term count and coefficients as :func:`_asym_plan`) and the
-    Taylor-stepped middle of :class:`_Chi`, with the same nodes, stepped for all cases at once
-    and padded (a case stops stepping when its nodes pass its last point)."""
+    expansion (radius X(k), term count and coefficients as :func:`_asym_plan`) and a
+    Taylor-stepped middle, stepped for all cases at once and padded (a case stops stepping when
+    its nodes pass its last point): where a case's x-range reaches past X, each side of x = 0
+    is walked from Phi_+(0) (:func:`_origin_column`) or from the expansion at the end +-X,
+    whichever sweeps less phase (:func:`_sweep_phase`); otherwise from the t = 0 point (the
+    nodes of :class:`_Chi` there)."""
     K, N = k.size, t1.size
     P = N + 1
     ta = np.append(t1, 0.0)
@@ -1311,7 +1417,6 @@ def _propagator_chi_batch(t1, r0, g2, U, k):
     sqd = dd_sqrt(U)
     f, g = _asym_coeffs_batch(k)
     X, nt = _asym_plan_batch(k, f, g)
-    mu = 0.25 * k * k
     x = (s_hi + s_lo) / sq[:, None]
     lo, hi = x.min(1), x.max(1)
     one_side = ((hi >= X) & (lo >= X)) | ((hi <= -X) & (lo <= -X))
@@ -1331,37 +1436,61 @@ def _propagator_chi_batch(t1, r0, g2, U, k):
             ax = (np.abs(xd[0]), np.where(xd[0] < 0, -xd[1], xd[1]))
             th = reduce_2pi(*dd_add(q, dd_mul((mud[0][ci], mud[1][ci]), _dd_log(ax))))
             out[sel] = _asym_fund_batch(x[sel], f[ci], g[ci], nt[ci], th)
-    # anchors: X sqrt(U) for the full middle, the t = 0 point inside
-    ah = np.where(full, X * sq, s_hi[:, -1])
-    al = np.where(full, 0.0, s_lo[:, -1])
-    xa = np.where(full, X, x[:, -1])
-    with np.errstate(invalid="ignore"):
-        dh, dl = dd_add((s_hi, s_lo), (-ah[:, None], -al[:, None]))
-        dm = np.where(mid, (dh + dl) / sq[:, None], np.nan)
+    # anchors: inside, the t = 0 point; for the full middle, per side of x = 0, either x = 0
+    # (Phi_+(0) in closed form, _origin_column) or the end x = +-X of the middle (the 1/x
+    # expansion there), whichever leaves the shorter walk to that side's points
+    xa_c = x[:, -1]
+    ah = np.broadcast_to(s_hi[:, -1:], (K, P)).copy()
+    al = np.broadcast_to(s_lo[:, -1:], (K, P)).copy()
+    xap = np.broadcast_to(xa_c[:, None], (K, P)).copy()  # x of each point's anchor
     Nmat = np.broadcast_to(np.eye(2, dtype=complex), (K, 2, 2)).copy()
     node_d = np.full((K, P), np.nan)
     node_F = np.zeros((K, P, 2, 2), complex)
     fi = np.flatnonzero(full)
+    walks = []
     if fi.size:
-        Xf = X[fi]
-        th = np.mod(0.25 * Xf * Xf + mu[fi] * np.log(np.abs(Xf)), _TWO_PI)
-        phiX = _asym_fund_batch(Xf, f[fi], g[fi], nt[fi], th)
-        need_end = neg[fi].any(1)  # N = Phi_-(-X)^-1 F(-X) is needed: walk the whole middle
-        bd, bF, Fend, _ = _walk(Xf, -2.0 * Xf, k[fi], phiX, _end_query(dm[fi], mid[fi], need_end, Xf),
-                                upward_ties=False)
-        node_d[fi], node_F[fi] = bd[:, :P], bF[:, :P]
-        e = np.flatnonzero(need_end)
-        if e.size:
-            phim = _asym_fund_batch(-Xf[e], f[fi[e]], g[fi[e]], nt[fi[e]], th[e])
-            Nmat[fi[e]] = _inv_su2(phim) @ Fend[e]
+        Xf, kf = X[fi], k[fi]
+        a0, b0, na, nb = _origin_column((mud[0][fi], mud[1][fi]))
+        P0 = _su2(a0, b0)
+        Nmat[fi] = _su2(na, nb)
+        # Theta(X) = X^2/4 + mu ln X in double-double, reduced mod 2 pi
+        thX = reduce_2pi(*dd_add(dd_mul(_two_prod(Xf, Xf), (0.25, 0.0)),
+                                 dd_mul((mud[0][fi], mud[1][fi]), _dd_log((Xf, np.zeros_like(Xf))))))
+        ends = {1.0: _asym_fund_batch(Xf, f[fi], g[fi], nt[fi], thX),
+                -1.0: _asym_fund_batch(-Xf, f[fi], g[fi], nt[fi], thX) @ Nmat[fi]}  # F(+-X)
+        xm = np.where(mid[fi], x[fi], np.nan)
+        for side in (1.0, -1.0):
+            q = np.where((xm >= 0) if side > 0 else (xm < 0), side * xm, np.nan)  # |x| of the side's points
+            has = ~np.all(np.isnan(q), 1)
+            near = np.nanmin(np.where(has[:, None], q, 0.0), 1)
+            far = np.nanmax(np.where(has[:, None], q, 0.0), 1)
+            from_end = _sweep_phase(Xf, kf) - _sweep_phase(near, kf) < _sweep_phase(far, kf)
+            sel = q == q
+            rows, cols = np.nonzero(sel)
+            ci = fi[rows]
+            fe = from_end[rows]
+            xap[ci, cols] = np.where(fe, side * Xf[rows], 0.0)
+            ah[ci, cols] = np.where(fe, side * Xf[rows] * sq[ci], 0.0)
+            al[ci, cols] = 0.0
+            h = np.flatnonzero(has)
+            db = np.where(from_end, side * (near - Xf), side * far)[h]
+            F0 = np.where(from_end[h, None, None], ends[side][h], P0[h])
+            walks.append((fi[h], np.where(from_end, side * Xf, 0.0)[h], db, F0, sel[h]))
+    with np.errstate(invalid="ignore"):
+        dh, dl = dd_add((s_hi, s_lo), (-ah, -al))
+        dm = np.where(mid, (dh + dl) / sq[:, None], np.nan)
+    for ci, xw, db, F0, sel in walks:
+        bd, bF, _, _ = _walk(xw, db, k[ci], F0, np.where(sel, dm[ci], np.nan), upward_ties=db > 0)
+        node_d[ci] = np.where(sel, bd, node_d[ci])
+        node_F[ci] = np.where(sel[..., None, None], bF, node_F[ci])
     ii = np.flatnonzero(inside)
     if ii.size:
         dq = dm[ii]
         I2 = np.broadcast_to(np.eye(2, dtype=complex), (ii.size, 2, 2)).copy()
         up_q = np.where(dq >= 0, dq, np.nan)
         dn_q = np.where(dq < 0, dq, np.nan)
-        bu, Fu, _, _ = _walk(xa[ii], np.maximum(np.nanmax(dq, 1), 0.0), k[ii], I2, up_q, upward_ties=True)
-        bdn, Fd, _, _ = _walk(xa[ii], np.minimum(np.nanmin(dq, 1), 0.0), k[ii], I2, dn_q, upward_ties=False)
+        bu, Fu, _, _ = _walk(xa_c[ii], np.maximum(np.nanmax(dq, 1), 0.0), k[ii], I2, up_q, upward_ties=True)
+        bdn, Fd, _, _ = _walk(xa_c[ii], np.minimum(np.nanmin(dq, 1), 0.0), k[ii], I2, dn_q, upward_ties=False)
         upside = ~np.isnan(up_q)
         node_d[ii] = np.where(upside, bu, bdn)
         node_F[ii] = np.where(upside[..., None, None], Fu, Fd)
@@ -1369,13 +1498,5 @@ def _propagator_chi_batch(t1, r0, g2, U, k):
         out[neg] = out[neg] @ Nmat[cK[neg]]
     if np.any(mid):
         ci = cK[mid]
-        out[mid] = _taylor_step_batch(node_F[mid], xa[ci] + node_d[mid], dm[mid] - node_d[mid], k[ci])
+        out[mid] = _taylor_step_batch(node_F[mid], xap[mid] + node_d[mid], dm[mid] - node_d[mid], k[ci])
     return out[:, :-1] @ _inv_su2(out[:, -1])[:, None]
-
-
-def _end_query(dm, mid, need_end, X):
-    """Query offsets for the full-middle walk, with an extra column at -2X for the cases that
-    need F at the end of the middle (a point at x <= -X)."""
-    q = np.where(mid, dm, np.nan)
-    extra = np.where(need_end, -2.0 * X, np.nan)[:, None]
-    return np.concatenate([q, extra], 1)
