@@ -243,6 +243,31 @@ def test_fn_branches():
     assert _rel(v, ref).max() <= 1e-15
 
 
+def test_sincos_against_mpmath():
+    """The kernels' vectorisable sine and cosine: pi/2's three parts (the first two of 33
+    significant bits, so n times them is exact for |n| < 2**20; their sum within 1e-36 of pi/2),
+    and (sin h, cos h) within 3 ulp of the correctly rounded values (30-digit mpmath) over
+    |h| <= 1e6, near multiples of pi/2 and at tiny h."""
+    import mpmath as mp
+
+    for part in (nb._PIO2_1, nb._PIO2_2):
+        m, _ = np.frexp(part)
+        assert float(m * 2.0**33) == np.round(m * 2.0**33)  # 33 significant bits at most
+    with mp.workdps(60):
+        assert abs(mp.mpf(nb._PIO2_1) + mp.mpf(nb._PIO2_2) + mp.mpf(nb._PIO2_3) - mp.pi / 2) < mp.mpf(10) ** -36
+    rng = np.random.default_rng(9)
+    near = np.arange(-2000, 2000, 7) * (np.pi / 2) + rng.uniform(-1e-9, 1e-9, 572)
+    h = np.r_[rng.uniform(-10.0, 10.0, 600), 10.0 ** rng.uniform(-300, 6, 600) * rng.choice([-1, 1], 600),
+              near, 1e6, -1e6, 0.0]
+    worst = 0.0
+    with mp.workdps(30):
+        for v in h:
+            sn, cs = nb._sincos(float(v))
+            for got, ref in ((sn, float(mp.sin(mp.mpf(float(v))))), (cs, float(mp.cos(mp.mpf(float(v)))))):
+                worst = max(worst, abs(got - ref) / np.spacing(max(abs(ref), 1e-300)))
+    assert worst <= 3.0, worst
+
+
 def test_j0_branches():
     rng = np.random.default_rng(4)
     N = 1500
@@ -255,6 +280,13 @@ def test_j0_branches():
     beta = np.abs(b) * 0.5 * x * x
     assert ok.mean() > 0.9 and np.any(ok & (beta > 16)) and np.any(ok & (beta <= 8))
     assert _rel(v[ok], ref[ok]).max() <= 2e-14
+    # GL nodes with |h| past _SINCOS_MAX (libm's sine and cosine there): beta <= 16, a/b ~ 1e8-3e9
+    xs = rng.uniform(0.05, 0.2, 50)
+    bs = rng.uniform(50.0, 100.0, 50)
+    as_ = bs * 10.0 ** rng.uniform(8.0, 9.5, 50)
+    assert np.all(0.25 * xs * xs * as_ > nb._SINCOS_MAX)
+    v, ok = _run(0, xs, as_, bs)
+    assert ok.all() and _rel(v, chirp.j0_array(xs, as_, bs)).max() <= 2e-14
     # not covered (growing quadrature): beta > 1024 with a/b within 8/beta of 0 or 1
     _v, ok2 = _run(0, np.array([10.0]), np.array([50.0 * 1.00001]), np.array([50.0]))
     assert not ok2[0]

@@ -23,6 +23,12 @@ growing quadratures of ``J_0``, ``N`` and the chirp integral of ``J_0`` (the
 intermediate values. ``fresnel="boersma"`` and ``estimate=True`` are not
 covered at all (the caller uses the numpy path).
 
+The sines and cosines at the nodes of the Gauss-Legendre rule of ``J_0`` and of the psi rule of
+the chirp integrals are :func:`_sincos`'s (straight-line polynomial code within 3 ulp of the
+correctly rounded values, tested against mpmath) instead of libm's calls, so that LLVM
+vectorises those loops (four nodes per instruction with AVX2); the terms are then summed in
+the numpy path's order.
+
 The loop over cases runs on numba's threads (``parallel=True``, ``numba.prange``; their
 number is ``numba.get_num_threads()``, set by ``NUMBA_NUM_THREADS`` or
 ``numba.set_num_threads``). Each case is computed from its own inputs by the same scalar
@@ -100,6 +106,7 @@ if numba is not None:
         return types.complex128(types.complex128, types.int64), codegen
 
     _jit = numba.njit(cache=True, fastmath=False, error_model="numpy")
+    _jit_inline = numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always")
     # the loop over cases only: each case's arithmetic is the serial kernel's (no reduction across cases)
     _jit_par = numba.njit(cache=True, fastmath=False, error_model="numpy", parallel=True)
     _prange = numba.prange
@@ -108,7 +115,46 @@ else:  # pragma: no cover - exercised only without numba
         return f
 
     _jit_par = _jit
+    _jit_inline = _jit
     _prange = range
+
+
+# ----------------------------------------------------------------------------
+# sine and cosine in straight-line arithmetic, so that loops over quadrature nodes vectorise
+# ----------------------------------------------------------------------------
+#: pi/2 in three parts (Cody-Waite): the first two with 33 significant bits, so that n * part is
+#: exact for |n| < 2**20 (tests/analytic/test_thrusting_nb.py checks the parts against mpmath)
+_PIO2_1, _PIO2_2, _PIO2_3 = 1.5707963267341256, 6.077100506303966e-11, 2.0222662487959506e-21
+_TWO_OVER_PI = 0.6366197723675814
+#: |h| up to which :func:`_sincos` applies (|n| < 2**20 with margin)
+_SINCOS_MAX = 1e6
+# Taylor coefficients (-1)^k/(2k+1)!, k = 1..8, and (-1)^k/(2k)!, k = 2..9 (|r| <= pi/4: the
+# first omitted terms are below 2e-19 relative), correctly rounded
+_S3, _S5, _S7, _S9, _S11, _S13, _S15, _S17 = ((-1) ** k / math.factorial(2 * k + 1) for k in range(1, 9))
+_C4, _C6, _C8, _C10, _C12, _C14, _C16, _C18 = ((-1) ** k / math.factorial(2 * k) for k in range(2, 10))
+
+
+@_jit_inline
+def _sincos(h):
+    """(sin h, cos h) for |h| <= _SINCOS_MAX within 2 ulp of libm's (tested): reduction by pi/2 in
+    three parts, Taylor polynomials on |r| <= pi/4, the quadrant by exact 0/1 blends. No calls and
+    no branches, so that a loop of it over quadrature nodes is vectorised by LLVM (libm's sin and cos
+    are calls, one node at a time)."""
+    n = np.rint(h * _TWO_OVER_PI)
+    r = ((h - n * _PIO2_1) - n * _PIO2_2) - n * _PIO2_3
+    z = r * r
+    ps = _S3 + z * (_S5 + z * (_S7 + z * (_S9 + z * (_S11 + z * (_S13 + z * (_S15 + z * _S17))))))
+    sr = r + (r * z) * ps
+    pc = _C4 + z * (_C6 + z * (_C8 + z * (_C10 + z * (_C12 + z * (_C14 + z * (_C16 + z * _C18))))))
+    hz = 0.5 * z
+    w = 1.0 - hz
+    cr = w + (((1.0 - w) - hz) + (z * z) * pc)  # 1 - z/2 with its rounding error carried
+    # the quadrant n mod 4 = 2 g + f (exact in floats); blends by 0/1 and signs by +-1 are exact
+    q4 = n - 4.0 * np.floor(0.25 * n)
+    g = np.floor(0.5 * q4)
+    f = q4 - 2.0 * g
+    sg = 1.0 - 2.0 * g
+    return (sr * (1.0 - f) + cr * f) * sg, (cr * (1.0 - f) - sr * f) * sg
 
 
 # ----------------------------------------------------------------------------
@@ -288,8 +334,25 @@ def _q_sd(beta, p, tab):
 
 @_jit
 def _j0_gl(X, a, b, n, tab):
-    """``chirp._j0_gl`` with n Gauss-Legendre points on [0, 1]."""
+    """``chirp._j0_gl`` with n Gauss-Legendre points on [0, 1]: the nodes' terms in a vectorised
+    loop (:func:`_sincos`), then summed in order; libm's sine and cosine past ``_SINCOS_MAX``."""
     r = n // 8
+    if 0.5 * X * max(abs(a), abs(a - b)) <= _SINCOS_MAX:  # |h| at s = 0 and s = 1 (h is monotone in s^2)
+        tr = np.empty(n)
+        ti = np.empty(n)
+        for i in range(n):
+            s = _GL_S[r, i]
+            h = (0.5 * X) * (a - b * s * s)
+            sn, cs = _sincos(h)
+            q = (sn / h if h != 0.0 else 1.0) * _GL_W[r, i]
+            tr[i] = cs * q
+            ti[i] = sn * q
+        cr = 0.0
+        ci = 0.0
+        for i in range(n):
+            cr += tr[i]
+            ci += ti[i]
+        return X * complex(cr, ci)
     cr = 0.0
     ci = 0.0
     for i in range(n):
@@ -392,21 +455,33 @@ def _f0_minus_one(z, tab):
 
 
 @_jit
+def _psi_sines(r, n, beta):
+    """``sin^2 h``, ``sin h cos h`` at the n psi nodes of row r, ``h = (beta/2) cos^2 psi``
+    (``|h| <= 32``: a vectorised loop of :func:`_sincos`)."""
+    ss = np.empty(n)
+    sc = np.empty(n)
+    for i in range(n):
+        sh, ch = _sincos((0.5 * beta) * _PSI_COS2[r, i])
+        ss[i] = sh * sh
+        sc[i] = sh * ch
+    return ss, sc
+
+
+@_jit
 def _t_psi(x, X, lam, b, p, n, tab):
     """``chirp._t_psi`` with n psi nodes."""
     r = n // 8 - 3
     c = math.sqrt((p - 1.0) / p)
     beta = b * X
+    ss, sc = _psi_sines(r, n, beta)
     s1 = 0.0
     s2 = 0.0
     for i in range(n):
         sp = _PSI_SIN[r, i]
         # chirp._t_psi's atan2(c sin psi, cos psi) = atan(c tan psi) (cos psi > 0 at the nodes)
         W = _PSI_W[r, i] * math.atan(c * _PSI_TAN[r, i]) * sp
-        hh = (0.5 * beta) * _PSI_COS2[r, i]
-        sh, ch = math.sin(hh), math.cos(hh)
-        s1 += sh * sh * W
-        s2 += sh * ch * W
+        s1 += ss[i] * W
+        s2 += sc[i] * W
     R1 = complex(-2.0 * s1, 2.0 * s2)
     return x / complex(0.0, b) * (R1 / (c * p) - _f0_minus_one(lam * X, tab) * _e_p(p))
 
@@ -502,16 +577,15 @@ def _t_pair(br, q, x, X, b, lam1, p1, lam2, p2, tab):
         s12 = 0.0
         s21 = 0.0
         s22 = 0.0
+        ss, sc = _psi_sines(r, q, beta)
         for i in range(q):
             sp = _PSI_SIN[r, i]
-            hh = (0.5 * beta) * _PSI_COS2[r, i]
-            sh, ch = math.sin(hh), math.cos(hh)
             W1 = _PSI_W[r, i] * math.atan(c1 * _PSI_TAN[r, i]) * sp
             W2 = _PSI_W[r, i] * math.atan(c2 * _PSI_TAN[r, i]) * sp
-            s11 += sh * sh * W1
-            s12 += sh * ch * W1
-            s21 += sh * sh * W2
-            s22 += sh * ch * W2
+            s11 += ss[i] * W1
+            s12 += sc[i] * W1
+            s21 += ss[i] * W2
+            s22 += sc[i] * W2
         R1 = complex(-2.0 * s11, 2.0 * s12)
         R2 = complex(-2.0 * s21, 2.0 * s22)
         g1 = _f0_minus_one(lam1 * X, tab)
