@@ -268,6 +268,23 @@ def test_sincos_against_mpmath():
     assert worst <= 3.0, worst
 
 
+def test_atan_against_mpmath():
+    """The kernels' vectorisable arctangent: within 2 ulp of the correctly rounded value (30-digit
+    mpmath) over |x| in [1e-300, 1e300], on [-3, 3] and at its switches |x| = tan(pi/8), 1."""
+    import mpmath as mp
+
+    rng = np.random.default_rng(10)
+    x = np.r_[10.0 ** rng.uniform(-300, 300, 1000) * rng.choice([-1, 1], 1000), rng.uniform(-3.0, 3.0, 1000),
+              nb._TAN_PI_8 * (1 + rng.uniform(-1e-12, 1e-12, 50)), 1 + rng.uniform(-1e-12, 1e-12, 50),
+              -1 - rng.uniform(0, 1e-12, 20), 0.0, 1.0, -1.0, np.inf, -np.inf]
+    worst = 0.0
+    with mp.workdps(30):
+        for v in x:
+            ref = float(mp.atan(mp.mpf(float(v))))
+            worst = max(worst, abs(nb._atan(float(v)) - ref) / np.spacing(max(abs(ref), 1e-300)))
+    assert worst <= 2.0, worst
+
+
 def test_j0_branches():
     rng = np.random.default_rng(4)
     N = 1500

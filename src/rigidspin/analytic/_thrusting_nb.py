@@ -24,10 +24,11 @@ intermediate values. ``fresnel="boersma"`` and ``estimate=True`` are not
 covered at all (the caller uses the numpy path).
 
 The sines and cosines at the nodes of the Gauss-Legendre rule of ``J_0`` and of the psi rule of
-the chirp integrals are :func:`_sincos`'s (straight-line polynomial code within 3 ulp of the
-correctly rounded values, tested against mpmath) instead of libm's calls, so that LLVM
-vectorises those loops (four nodes per instruction with AVX2); the terms are then summed in
-the numpy path's order.
+the chirp integrals, and the psi rule's arctangents, are :func:`_sincos`'s and :func:`_atan`'s
+(straight-line polynomial code within 3 and 2 ulp of the correctly rounded values, tested
+against mpmath) instead of libm's calls, so that LLVM vectorises those loops (four nodes per
+instruction with AVX2); the terms go to scratch arrays on the stack (:func:`_stack_f64`: a heap
+allocation costs as much as a 24-node loop) and are then summed in the numpy path's order.
 
 The loop over cases runs on numba's threads (``parallel=True``, ``numba.prange``; their
 number is ``numba.get_num_threads()``, set by ``NUMBA_NUM_THREADS`` or
@@ -105,6 +106,22 @@ if numba is not None:
 
         return types.complex128(types.complex128, types.int64), codegen
 
+    @intrinsic
+    def _stack_f64(typingctx, n):
+        """A pointer to ``n`` float64 of stack memory in the calling function's frame (``n`` a
+        compile-time constant): scratch arrays of the node loops without a heap allocation each
+        (one costs as much as a 24-node loop); viewed with ``numba.carray``, never returned."""
+        if not isinstance(n, types.IntegerLiteral):
+            return None
+        size = n.literal_value
+
+        def codegen(context, builder, signature, args):
+            ptr = cgutils.alloca_once(builder, ir.ArrayType(ir.DoubleType(), size))
+            return builder.bitcast(ptr, ir.DoubleType().as_pointer())
+
+        return types.CPointer(types.float64)(n), codegen
+
+    _carray = numba.carray
     _jit = numba.njit(cache=True, fastmath=False, error_model="numpy")
     _jit_inline = numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always")
     # the loop over cases only: each case's arithmetic is the serial kernel's (no reduction across cases)
@@ -117,6 +134,12 @@ else:  # pragma: no cover - exercised only without numba
     _jit_par = _jit
     _jit_inline = _jit
     _prange = range
+
+    def _stack_f64(n):
+        return n
+
+    def _carray(n, shape):
+        return np.empty(shape)
 
 
 # ----------------------------------------------------------------------------
@@ -155,6 +178,37 @@ def _sincos(h):
     f = q4 - 2.0 * g
     sg = 1.0 - 2.0 * g
     return (sr * (1.0 - f) + cr * f) * sg, (cr * (1.0 - f) - sr * f) * sg
+
+
+#: (atan(u)/u - 1)/u^2 as a polynomial in z = u^2 on [0, tan(pi/8)^2] (degree 10, highest first):
+#: mpmath's chebyfit at 50 digits, max error 3.2e-17 there, i.e. <= 5e-18 relative in atan u
+_ATAN_P = (-0.019175404711104935, 0.03923044778479309, -0.050854078345894844, 0.05858140904866328,
+           -0.06664510525508936, 0.07692183125376892, -0.0909090457530649, 0.11111111015187018,
+           -0.14285714284665682, 0.19999999999995516, -0.3333333333333333)
+_A10, _A9, _A8, _A7, _A6, _A5, _A4, _A3, _A2, _A1, _A0 = _ATAN_P
+_TAN_PI_8 = 0.41421356237309503
+_PI_2 = 1.5707963267948966
+_PI_4 = 0.7853981633974483
+
+
+@_jit_inline
+def _atan(x):
+    """atan(x) for real x within 2 ulp of the correctly rounded value (tested), in straight-line
+    code (vectorised in loops, as :func:`_sincos`): |x| > 1 by pi/2 - atan(1/|x|), then
+    u > tan(pi/8) by pi/4 + atan((u - 1)/(u + 1)), then ``u + u z P(z)``; the branches are
+    exact 0/1 blends."""
+    ax = abs(x)
+    f = 1.0 * (ax > 1.0)
+    a = ax * (1.0 - f) + (1.0 / max(ax, 1e-300)) * f
+    g = 1.0 * (a > _TAN_PI_8)
+    u = a * (1.0 - g) + ((a - 1.0) / (a + 1.0)) * g
+    z = u * u
+    pz = _A0 + z * (_A1 + z * (_A2 + z * (_A3 + z * (_A4 + z * (_A5 + z * (_A6 + z * (_A7 + z * (
+        _A8 + z * (_A9 + z * _A10)))))))))
+    t = u + (u * z) * pz
+    t = t * (1.0 - g) + (_PI_4 + t) * g
+    t = t * (1.0 - f) + (_PI_2 - t) * f
+    return t * (1.0 - 2.0 * (x < 0.0))
 
 
 # ----------------------------------------------------------------------------
@@ -338,8 +392,12 @@ def _j0_gl(X, a, b, n, tab):
     loop (:func:`_sincos`), then summed in order; libm's sine and cosine past ``_SINCOS_MAX``."""
     r = n // 8
     if 0.5 * X * max(abs(a), abs(a - b)) <= _SINCOS_MAX:  # |h| at s = 0 and s = 1 (h is monotone in s^2)
-        tr = np.empty(n)
-        ti = np.empty(n)
+        if n <= 64:
+            tr = _carray(_stack_f64(64), (n,))
+            ti = _carray(_stack_f64(64), (n,))
+        else:
+            tr = np.empty(n)
+            ti = np.empty(n)
         for i in range(n):
             s = _GL_S[r, i]
             h = (0.5 * X) * (a - b * s * s)
@@ -455,16 +513,21 @@ def _f0_minus_one(z, tab):
 
 
 @_jit
-def _psi_sines(r, n, beta):
-    """``sin^2 h``, ``sin h cos h`` at the n psi nodes of row r, ``h = (beta/2) cos^2 psi``
-    (``|h| <= 32``: a vectorised loop of :func:`_sincos`)."""
-    ss = np.empty(n)
-    sc = np.empty(n)
+def _psi_sines(r, n, beta, ss, sc):
+    """``sin^2 h``, ``sin h cos h`` at the n psi nodes of row r into ``ss``, ``sc``,
+    ``h = (beta/2) cos^2 psi`` (``|h| <= 32``: a vectorised loop of :func:`_sincos`)."""
     for i in range(n):
         sh, ch = _sincos((0.5 * beta) * _PSI_COS2[r, i])
         ss[i] = sh * sh
         sc[i] = sh * ch
-    return ss, sc
+
+
+@_jit
+def _psi_weights(r, n, c, out):
+    """``w_i atan(c tan psi_i) sin psi_i`` at the n psi nodes of row r into ``out`` (chirp._t_psi's
+    atan2(c sin psi, cos psi), cos psi > 0 at the nodes): a vectorised loop of :func:`_atan`."""
+    for i in range(n):
+        out[i] = _PSI_W[r, i] * _atan(c * _PSI_TAN[r, i]) * _PSI_SIN[r, i]
 
 
 @_jit
@@ -473,15 +536,16 @@ def _t_psi(x, X, lam, b, p, n, tab):
     r = n // 8 - 3
     c = math.sqrt((p - 1.0) / p)
     beta = b * X
-    ss, sc = _psi_sines(r, n, beta)
+    ss = _carray(_stack_f64(64), (n,))  # n <= 64 (the psi rules)
+    sc = _carray(_stack_f64(64), (n,))
+    W = _carray(_stack_f64(64), (n,))
+    _psi_sines(r, n, beta, ss, sc)
+    _psi_weights(r, n, c, W)
     s1 = 0.0
     s2 = 0.0
     for i in range(n):
-        sp = _PSI_SIN[r, i]
-        # chirp._t_psi's atan2(c sin psi, cos psi) = atan(c tan psi) (cos psi > 0 at the nodes)
-        W = _PSI_W[r, i] * math.atan(c * _PSI_TAN[r, i]) * sp
-        s1 += ss[i] * W
-        s2 += sc[i] * W
+        s1 += ss[i] * W[i]
+        s2 += sc[i] * W[i]
     R1 = complex(-2.0 * s1, 2.0 * s2)
     return x / complex(0.0, b) * (R1 / (c * p) - _f0_minus_one(lam * X, tab) * _e_p(p))
 
@@ -577,15 +641,18 @@ def _t_pair(br, q, x, X, b, lam1, p1, lam2, p2, tab):
         s12 = 0.0
         s21 = 0.0
         s22 = 0.0
-        ss, sc = _psi_sines(r, q, beta)
+        ss = _carray(_stack_f64(64), (q,))  # q <= 64 (the psi rules)
+        sc = _carray(_stack_f64(64), (q,))
+        W1 = _carray(_stack_f64(64), (q,))
+        W2 = _carray(_stack_f64(64), (q,))
+        _psi_sines(r, q, beta, ss, sc)
+        _psi_weights(r, q, c1, W1)
+        _psi_weights(r, q, c2, W2)
         for i in range(q):
-            sp = _PSI_SIN[r, i]
-            W1 = _PSI_W[r, i] * math.atan(c1 * _PSI_TAN[r, i]) * sp
-            W2 = _PSI_W[r, i] * math.atan(c2 * _PSI_TAN[r, i]) * sp
-            s11 += ss[i] * W1
-            s12 += sc[i] * W1
-            s21 += ss[i] * W2
-            s22 += sc[i] * W2
+            s11 += ss[i] * W1[i]
+            s12 += sc[i] * W1[i]
+            s21 += ss[i] * W2[i]
+            s22 += sc[i] * W2[i]
         R1 = complex(-2.0 * s11, 2.0 * s12)
         R2 = complex(-2.0 * s21, 2.0 * s22)
         g1 = _f0_minus_one(lam1 * X, tab)
