@@ -378,11 +378,27 @@ def _q_sd(beta, p, tab):
     else:
         j = 2
     n = _QSD_N[j]
-    acc = 0j
+    # leg B's terms (-i/2) w / (sqrt(1 - i y) (p - 1 + i y)) in a vectorised loop: the square root
+    # as _sqrt_1_iy with sqrt(1 + y^2) for its hypot, the division as conj(d) / |d|^2 (y <= 100 / 16)
+    tr = _carray(_stack_f64(24), (n,))  # n <= 24 (_QSD_N)
+    ti = _carray(_stack_f64(24), (n,))
+    pm = p - 1.0
     for i in range(n):
         y = _QSD_Z[j, i] / beta
-        acc += complex(0.0, -0.5) / (_sqrt_1_iy(y, -1.0) * complex(p - 1.0, y)) * _QSD_W[j, i]
-    LB = complex(math.cos(beta), -math.sin(beta)) * acc / beta
+        r1 = math.sqrt(1.0 + y * y) + 1.0
+        sr = math.sqrt(0.5 * r1)
+        si = -math.sqrt(0.5 * (y * y) / r1)
+        dr = sr * pm - si * y
+        di = sr * y + si * pm
+        g = (-0.5 * _QSD_W[j, i]) / (dr * dr + di * di)
+        tr[i] = di * g
+        ti[i] = dr * g
+    ar = 0.0
+    ai = 0.0
+    for i in range(n):
+        ar += tr[i]
+        ai += ti[i]
+    LB = complex(math.cos(beta), -math.sin(beta)) * complex(ar, ai) / beta
     return LA - LB
 
 
