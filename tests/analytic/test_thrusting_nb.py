@@ -285,6 +285,35 @@ def test_atan_against_mpmath():
     assert worst <= 2.0, worst
 
 
+def test_log1p_and_complex_atan_against_mpmath():
+    """The kernels' vectorisable ln(1 + t) (t >= 0: within 2 ulp of 40-digit mpmath over
+    [0, 1e300]) and principal complex arctangent (within 6e-16 relative off the cut, over
+    magnitudes 1e-6 .. 3e3 and on circles about |z| = 1; numpy's own is 5.2e-16 there)."""
+    import mpmath as mp
+
+    rng = np.random.default_rng(11)
+    t = np.r_[10.0 ** rng.uniform(-300, 300, 600), rng.uniform(0.0, 3.0, 600), 0.0, 1e-17, 2.0**-53, 1.0,
+              np.sqrt(2.0) - 1.0, 2.0**1000]
+    worst = 0.0
+    with mp.workdps(40):
+        for v in t:
+            ref = float(mp.log1p(mp.mpf(float(v))))
+            worst = max(worst, abs(nb._log1p(float(v)) - ref) / np.spacing(max(abs(ref), 1e-300)))
+    assert worst <= 2.0, worst
+    n = 1500
+    z = (rng.uniform(-3, 3, n) + 1j * rng.uniform(-3, 3, n)) * 10.0 ** rng.uniform(-6, 3, n)
+    z = np.r_[z, 0.3 * np.exp(1j * rng.uniform(0, 2 * np.pi, 200)),
+              (1 + 1e-3) * np.exp(1j * rng.uniform(0, 2 * np.pi, 200)), 0.0, 0.5, -0.5j, 2.0 - 3.0j]
+    z = z[~((np.abs(z.real) < 1e-3) & (np.abs(z.imag) >= 1.0))]  # off the cut and its neighbourhood
+    worst = 0.0
+    with mp.workdps(40):
+        for v in z:
+            ref = complex(mp.atan(mp.mpc(v.real, v.imag)))
+            re_, im_ = nb._catan(v.real, v.imag)
+            worst = max(worst, abs(complex(re_, im_) - ref) / max(abs(ref), 1e-300))
+    assert worst <= 6e-16, worst
+
+
 def test_j0_branches():
     rng = np.random.default_rng(4)
     N = 1500

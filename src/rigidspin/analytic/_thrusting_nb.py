@@ -23,12 +23,14 @@ growing quadratures of ``J_0``, ``N`` and the chirp integral of ``J_0`` (the
 intermediate values. ``fresnel="boersma"`` and ``estimate=True`` are not
 covered at all (the caller uses the numpy path).
 
-The sines and cosines at the nodes of the Gauss-Legendre rule of ``J_0`` and of the psi rule of
-the chirp integrals, and the psi rule's arctangents, are :func:`_sincos`'s and :func:`_atan`'s
-(straight-line polynomial code within 3 and 2 ulp of the correctly rounded values, tested
-against mpmath) instead of libm's calls, so that LLVM vectorises those loops (four nodes per
-instruction with AVX2); the terms go to scratch arrays on the stack (:func:`_stack_f64`: a heap
-allocation costs as much as a 24-node loop) and are then summed in the numpy path's order.
+The node loops of the quadratures (the Gauss-Legendre rule of ``J_0``, the psi rule and the
+steepest descent of the chirp integrals, leg B of ``chirp._q_sd``) use :func:`_sincos`,
+:func:`_atan`, :func:`_log1p` and :func:`_catan` (straight-line code: polynomials, exact 0/1
+blends for branches, a bitcast for the exponent; within 3 ulp, or 6e-16 relative for the
+complex arctangent, of 30-40 digit mpmath, tested) instead of libm's calls, so that LLVM
+vectorises them (four nodes per instruction with AVX2; the Gauss-Laguerre sets padded to 8k
+nodes with zero weights); the terms go to scratch arrays on the stack (:func:`_stack_f64`: a
+heap allocation costs as much as a 24-node loop) and are then summed in the numpy path's order.
 
 The loop over cases runs on numba's threads (``parallel=True``, ``numba.prange``; their
 number is ``numba.get_num_threads()``, set by ``NUMBA_NUM_THREADS`` or
@@ -121,6 +123,24 @@ if numba is not None:
 
         return types.CPointer(types.float64)(n), codegen
 
+    @intrinsic
+    def _f64_bits(typingctx, x):
+        """The bits of a float64 as an int64 (a bitcast: vectorised, unlike math.frexp's call)."""
+
+        def codegen(context, builder, signature, args):
+            return builder.bitcast(args[0], ir.IntType(64))
+
+        return types.int64(types.float64), codegen
+
+    @intrinsic
+    def _bits_f64(typingctx, i):
+        """The float64 of an int64's bits (the inverse of :func:`_f64_bits`)."""
+
+        def codegen(context, builder, signature, args):
+            return builder.bitcast(args[0], ir.DoubleType())
+
+        return types.float64(types.int64), codegen
+
     _carray = numba.carray
     _jit = numba.njit(cache=True, fastmath=False, error_model="numpy")
     _jit_inline = numba.njit(cache=True, fastmath=False, error_model="numpy", inline="always")
@@ -141,6 +161,12 @@ else:  # pragma: no cover - exercised only without numba
     def _carray(n, shape):
         return np.empty(shape)
 
+    def _f64_bits(x):
+        return int(np.float64(x).view(np.int64))
+
+    def _bits_f64(i):
+        return float(np.int64(i).view(np.float64))
+
 
 # ----------------------------------------------------------------------------
 # sine and cosine in straight-line arithmetic, so that loops over quadrature nodes vectorise
@@ -159,7 +185,8 @@ _C4, _C6, _C8, _C10, _C12, _C14, _C16, _C18 = ((-1) ** k / math.factorial(2 * k)
 
 @_jit_inline
 def _sincos(h):
-    """(sin h, cos h) for |h| <= _SINCOS_MAX within 2 ulp of libm's (tested): reduction by pi/2 in
+    """(sin h, cos h) for |h| <= _SINCOS_MAX within 3 ulp of the correctly rounded values (tested;
+    2 ulp of libm's): reduction by pi/2 in
     three parts, Taylor polynomials on |r| <= pi/4, the quadrant by exact 0/1 blends. No calls and
     no branches, so that a loop of it over quadrature nodes is vectorised by LLVM (libm's sin and cos
     are calls, one node at a time)."""
@@ -209,6 +236,46 @@ def _atan(x):
     t = t * (1.0 - g) + (_PI_4 + t) * g
     t = t * (1.0 - f) + (_PI_2 - t) * f
     return t * (1.0 - 2.0 * (x < 0.0))
+
+
+_SQRT2 = 1.4142135623730951
+_LN2_HI = 0.6931471803691238  # ln 2 in two parts, the first with 32 significant bits (e * _LN2_HI exact)
+_LN2_LO = 1.9082149292705877e-10
+
+
+@_jit_inline
+def _log1p(t):
+    """ln(1 + t) for t >= 0 (finite) in straight-line code, within 2 ulp (tested): u = 1 + t as
+    ``m 2^e`` with m in [sqrt(1/2), sqrt(2)) from its bits, then ``e ln 2 + 2 atanh(s)``,
+    ``s = (m - 1)/(m + 1)`` (|s| <= 0.172, 11 odd terms), plus the rounding of 1 + t,
+    ``(t - (u - 1)) / u`` (Goldberg's correction)."""
+    u = 1.0 + t
+    c = (t - (u - 1.0)) / u
+    bits = _f64_bits(u)
+    e = 1.0 * ((bits >> 52) - 1023)  # u >= 1: sign bit 0, normal
+    m = _bits_f64((bits & 0xFFFFFFFFFFFFF) | 0x3FF0000000000000)  # in [1, 2)
+    f = 1.0 * (m > _SQRT2)
+    m = m * (1.0 - 0.5 * f)
+    e = e + f
+    sv = (m - 1.0) / (m + 1.0)
+    z = sv * sv
+    q = 1 / 3 + z * (1 / 5 + z * (1 / 7 + z * (1 / 9 + z * (1 / 11 + z * (1 / 13 + z * (1 / 15 + z * (
+        1 / 17 + z * (1 / 19 + z * (1 / 21)))))))))
+    return (e * _LN2_HI + (e * _LN2_LO + (2.0 * sv * z) * q + c)) + 2.0 * sv
+
+
+@_jit_inline
+def _catan(x, y):
+    """The principal atan(x + i y) as (real, imaginary) parts, off the cut (x = 0, |y| >= 1), in
+    straight-line code (tested against mpmath): ``(1/2) atan2(2x, 1 - x^2 - y^2)`` and
+    ``(sign y / 4) ln(1 + 4|y| / (x^2 + (1 - |y|)^2))``."""
+    ay = abs(y)
+    den = (1.0 - ay) * (1.0 + ay) - x * x
+    r = _atan(2.0 * x / den)
+    # atan2's quadrant: den < 0 adds pi with the sign of x (x = 0 there is the cut)
+    r = r + (1.0 * (den < 0.0)) * (math.pi * (1.0 - 2.0 * (x < 0.0)))
+    im = 0.25 * _log1p(4.0 * ay / (x * x + (1.0 - ay) * (1.0 - ay)))
+    return 0.5 * r, im * (1.0 - 2.0 * (y < 0.0))
 
 
 # ----------------------------------------------------------------------------
@@ -357,13 +424,6 @@ def _e_p(p):
 
 
 @_jit
-def _sqrt_1_iy(y, sign):
-    """``chirp._sqrt_1_iy``: sqrt(1 + sign i y), y >= 0."""
-    r1 = math.hypot(1.0, y) + 1.0
-    return complex(math.sqrt(0.5 * r1), sign * math.sqrt(0.5 * (y * y) / r1))
-
-
-@_jit
 def _q_sd(beta, p, tab):
     """``chirp._q_sd``: int_0^1 exp(-i beta s^2)/(p - s^2) ds by steepest descent."""
     q = np.sqrt(complex(0.0, -p))
@@ -377,9 +437,9 @@ def _q_sd(beta, p, tab):
         j = 1
     else:
         j = 2
-    n = _QSD_N[j]
+    n = (_QSD_N[j] + 7) // 8 * 8  # the padded set (zero-weight nodes past _QSD_N[j])
     # leg B's terms (-i/2) w / (sqrt(1 - i y) (p - 1 + i y)) in a vectorised loop: the square root
-    # as _sqrt_1_iy with sqrt(1 + y^2) for its hypot, the division as conj(d) / |d|^2 (y <= 100 / 16)
+    # as chirp._sqrt_1_iy with sqrt(1 + y^2) for its hypot, the division as conj(d) / |d|^2 (y <= 100 / 16)
     tr = _carray(_stack_f64(24), (n,))  # n <= 24 (_QSD_N)
     ti = _carray(_stack_f64(24), (n,))
     pm = p - 1.0
@@ -567,6 +627,54 @@ def _t_psi(x, X, lam, b, p, n, tab):
 
 
 @_jit
+def _tsd_sums(q, beta, c):
+    """The two Gauss-Laguerre sums of ``chirp._t_sd`` for one c (node set q, n <= 20): ``ray`` =
+    sum w atan(zeta) c e^{-i pi/4} / sqrt(v), ``zeta = c^-1 e^{i pi/4} sqrt(v) conj(s1) / |1 - i v|``,
+    and ``path`` = sum w2 atan(wv) s2 e^{i pi/4} (1 - i y) / (c sqrt(y) (1 + y^2)),
+    ``wv = c e^{-i pi/4} sqrt(y) conj(s2) / |1 + i y|`` (``s1 = sqrt(1 - i v)``, ``s2 = sqrt(1 + i y)``),
+    in real arithmetic with :func:`_catan`, so that the node loop is vectorised (the set padded to
+    a multiple of 8 nodes with zero weights); terms summed in order."""
+    n = (_TSD_N[q] + 7) // 8 * 8  # the padded set (zero-weight nodes past _TSD_N[q])
+    rr = _carray(_stack_f64(24), (n,))
+    ri = _carray(_stack_f64(24), (n,))
+    pr = _carray(_stack_f64(24), (n,))
+    pi_ = _carray(_stack_f64(24), (n,))
+    h = 0.7071067811865476  # e^{i pi/4} = h (1 + i)
+    for i in range(n):
+        v = _TSD_Z[q, i] / beta
+        sv = math.sqrt(v)
+        hv = math.sqrt(1.0 + v * v)
+        s1r = math.sqrt(0.5 * (hv + 1.0))
+        s1i = math.sqrt(0.5 * (v * v) / (hv + 1.0))  # s1 = s1r - i s1i, conj(s1) = s1r + i s1i
+        f = sv / (c * hv)
+        ar, ai = _catan(h * (s1r - s1i) * f, h * (s1r + s1i) * f)  # e4 conj(s1) f
+        g = c * _TSD_W[q, i] / sv  # times e^{-i pi/4} = h (1 - i)
+        rr[i] = h * (ar + ai) * g
+        ri[i] = h * (ai - ar) * g
+        y = _TSD_Z2[q, i] / beta
+        sy = math.sqrt(y)
+        r2 = math.sqrt(1.0 + y * y)
+        s2r = math.sqrt(0.5 * (r2 + 1.0))
+        s2i = math.sqrt(0.5 * (y * y) / (r2 + 1.0))  # s2 = s2r + i s2i
+        f2 = c * sy / r2
+        # wv = e^{-i pi/4} conj(s2) f2 = h (1 - i)(s2r - i s2i) f2 = h ((s2r - s2i) - i (s2r + s2i)) f2
+        br, bi = _catan(h * (s2r - s2i) * f2, -h * (s2r + s2i) * f2)
+        # s2 e^{i pi/4} (1 - i y) = h (s2r - s2i + i (s2r + s2i)) (1 - i y)
+        er, ei = h * (s2r - s2i), h * (s2r + s2i)
+        gr, gi = er + ei * y, ei - er * y
+        wt = _TSD_W2[q, i] / (c * sy * r2 * r2)
+        pr[i] = (br * gr - bi * gi) * wt
+        pi_[i] = (br * gi + bi * gr) * wt
+    a = b = d = e = 0.0
+    for i in range(n):
+        a += rr[i]
+        b += ri[i]
+        d += pr[i]
+        e += pi_[i]
+    return complex(a, b), complex(d, e)
+
+
+@_jit
 def _t_sd(x, X, lam, b, p, tab):
     """``chirp._t_sd``: the canonical chirp integral of J_0 by steepest descent."""
     beta = b * X
@@ -580,25 +688,10 @@ def _t_sd(x, X, lam, b, p, tab):
         j = 1
     else:
         j = 2
-    n = _TSD_N[j]
-    ray = 0j
-    path = 0j
-    ce = c * e4.conjugate()
-    for i in range(n):
-        # chirp._t_sd's atan(zeta)/zeta/s1 with 1/s1 = conj(s1)/|1 - i v| (|s1|^2 = |1 - i v|):
-        # = atan(zeta) c e^{-i pi/4}/sqrt(v), no complex division
-        v = _TSD_Z[j, i] / beta
-        sv = math.sqrt(v)
-        s1 = _sqrt_1_iy(v, -1.0)
-        zeta = e4 * (sv / (c * math.hypot(1.0, v))) * s1.conjugate()
-        ray += np.arctan(zeta) * (ce / sv) * _TSD_W[j, i]
-        # atan(w)/w/(1 + i y), w = c e^{-i pi/4} sqrt(y)/s2: = atan(w) s2 e^{i pi/4} (1 - i y)/(c sqrt(y) (1 + y^2))
-        y = _TSD_Z2[j, i] / beta
-        sy = math.sqrt(y)
-        s2 = _sqrt_1_iy(y, 1.0)
-        r2 = math.hypot(1.0, y)
-        wv = ce * (sy / r2) * s2.conjugate()
-        path += np.arctan(wv) * (s2 * e4) * complex(1.0, -y) * (_TSD_W2[j, i] / (c * sy * r2 * r2))
+    # chirp._t_sd's atan(zeta)/zeta/s1 with 1/s1 = conj(s1)/|1 - i v| (|s1|^2 = |1 - i v|):
+    # = atan(zeta) c e^{-i pi/4}/sqrt(v), no complex division; and atan(w)/w/(1 + i y),
+    # w = c e^{-i pi/4} sqrt(y)/s2: = atan(w) s2 e^{i pi/4} (1 - i y)/(c sqrt(y) (1 + y^2))
+    ray, path = _tsd_sums(j, beta, c)
     ray = (0.5j / c) * ray / beta
     path = path * beta ** -1.5
     path = path * (0.5j * complex(math.cos(beta), math.sin(beta)) * c * e4.conjugate())
@@ -678,31 +771,8 @@ def _t_pair(br, q, x, X, b, lam1, p1, lam2, p2, tab):
         v2 = x / complex(0.0, b) * (R2 / (c2 * p2) - g2 * _e_p(p2))
         return v1, v2
     e4 = complex(math.cos(0.25 * math.pi), math.sin(0.25 * math.pi))
-    n = _TSD_N[q]
-    ray1 = 0j
-    path1 = 0j
-    ray2 = 0j
-    path2 = 0j
-    ce1 = c1 * e4.conjugate()
-    ce2 = c2 * e4.conjugate()
-    for i in range(n):
-        v = _TSD_Z[q, i] / beta
-        sv = math.sqrt(v)
-        s1 = _sqrt_1_iy(v, -1.0)
-        hv = math.hypot(1.0, v)
-        zeta1 = e4 * (sv / (c1 * hv)) * s1.conjugate()
-        zeta2 = e4 * (sv / (c2 * hv)) * s1.conjugate()
-        ray1 += np.arctan(zeta1) * (ce1 / sv) * _TSD_W[q, i]
-        ray2 += np.arctan(zeta2) * (ce2 / sv) * _TSD_W[q, i]
-        y = _TSD_Z2[q, i] / beta
-        sy = math.sqrt(y)
-        s2 = _sqrt_1_iy(y, 1.0)
-        r2 = math.hypot(1.0, y)
-        g = (s2 * e4) * complex(1.0, -y)
-        wv1 = ce1 * (sy / r2) * s2.conjugate()
-        wv2 = ce2 * (sy / r2) * s2.conjugate()
-        path1 += np.arctan(wv1) * g * (_TSD_W2[q, i] / (c1 * sy * r2 * r2))
-        path2 += np.arctan(wv2) * g * (_TSD_W2[q, i] / (c2 * sy * r2 * r2))
+    ray1, path1 = _tsd_sums(q, beta, c1)
+    ray2, path2 = _tsd_sums(q, beta, c2)
     b15 = beta ** -1.5
     eb = 0.5j * complex(math.cos(beta), math.sin(beta))
     R0 = 0.25 * math.pi * e4 * math.sqrt(math.pi / beta)
@@ -919,12 +989,16 @@ def _build_tables():
     for r in range(1, nmax // 8 + 1):
         s, w = chirp._gl01(8 * r)
         gl_s[r, : 8 * r], gl_w[r, : 8 * r] = s, w
+    # Gauss-Laguerre sets, padded to a multiple of 8 nodes with nodes z = 1 of weight 0 (terms
+    # exactly 0): the vectorised loops then run no scalar remainder (a 6-node loop would be all
+    # remainder)
     qn = (8, 12, 24)
-    qz, qw = np.zeros((3, 24)), np.zeros((3, 24))
+    qz, qw = np.ones((3, 24)), np.zeros((3, 24))
     for j, n in enumerate(qn):
         qz[j, :n], qw[j, :n] = chirp._lag(n)
     tn = (6, 12, 20)
-    tz, tw, tz2, tw2 = (np.zeros((3, 20)) for _ in range(4))
+    tz, tz2 = np.ones((3, 24)), np.ones((3, 24))
+    tw, tw2 = np.zeros((3, 24)), np.zeros((3, 24))
     for j, n in enumerate(tn):
         tz[j, :n], tw[j, :n] = chirp._lag(n)
         tz2[j, :n], tw2[j, :n] = chirp._lag_gen(n, 0.5)
