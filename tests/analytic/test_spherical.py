@@ -358,8 +358,8 @@ def test_unresolvable_phase_is_refused(omega0, omega_dot):
 #: level, 5e-16 at 1e8 s): a few units of 1e-16, the rounding of the output
 DD_LEVEL = 2e-15 * rad
 #: the 1F1 / Taylor route whose x-range crosses the stepped middle |x| < X(k):
-#: a bounded error of the stepping and connection (seen: <= 1.6e-14, the same
-#: at t = 1e2 s and 1e8 s), not growing with t
+#: a bounded error of the stepping (40 random cases: <= 3.1e-14, median 3.8e-15,
+#: the same at t = 1e2 s and 1e8 s; mostly k's rounding), not growing with t
 MIDDLE_LEVEL = 4e-14 * rad
 LONG = np.array([1e6, 1e8])
 

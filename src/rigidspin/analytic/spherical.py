@@ -96,7 +96,9 @@ t = 1e6 and 1e8 s: fixed axis (omega0 = 0 or parallel to the torque) and
 torque-free <= 5e-16 rad; oblique, 1/x expansion only <= 1.2e-15 rad,
 superadiabatic route (k = 42, and weak torques k = 1e8, 4e10) <= 1.3e-15 rad;
 a 1F1/Taylor x-range that crosses the stepped middle carries a bounded
-<= 1.6e-14 rad, the same at t = 1e2 s (before: 1e-8 rad at 1e6 s and up to
+error, the same at t = 1e2 s (40 random such cases: max 3.1e-14, median
+3.8e-15 rad with the middle stepped from x = 0; the rest is the rounding of
+k to a double; before the double-double phases: 1e-8 rad at 1e6 s and up to
 2.6e-4 rad at 1e8 s on these paths).
 
 Measured accuracy (tests/analytic/test_spherical.py; reference DOP853 at
