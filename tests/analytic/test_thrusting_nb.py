@@ -369,6 +369,42 @@ def _pair(x, lam, a1, b1, a2, b2, tab):
     return v1, v2, ok
 
 
+def test_chirp_routing_equals_numpy():
+    """The kernel's ``_ct_branch`` (which repeats chirp's routing constants) takes the numpy path's
+    rule at every point: the same rule (growing quadrature, steepest descent, psi rule), the same
+    Gauss-Laguerre set (6/12/20 nodes by beta min(1, |p|, |p - 1|)) and psi node count, on points
+    clustered about every threshold (beta = 8, 16, 64; min(|p|, |p - 1|) = 0.25; the pole margin 8;
+    beta min(1, .) = 16, 40) and matched and unmatched (lam, mu, rho)."""
+    rng = np.random.default_rng(12)
+    N = 6000
+    beta = np.r_[np.repeat([8.0, 16.0, 64.0, 40.0, 128.0], 600) * (1 + rng.uniform(-0.05, 0.05, 3000)),
+                 10.0 ** rng.uniform(-1, 3, 3000)]
+    p = np.r_[rng.choice([-1, 1], N // 2) * rng.uniform(0.2, 0.3, N // 2) + rng.choice([0.0, 1.0], N // 2),
+              rng.uniform(-4.0, 5.0, N // 2)]
+    rng.shuffle(p)
+    b = rng.uniform(1.0, 400.0, N) * rng.choice([-1, 1], N)
+    x = np.sqrt(2.0 * beta / np.abs(b)) * rng.choice([-1, 1], N)
+    a = p * b
+    lam = np.where(rng.uniform(size=N) < 0.9, a - b, (a - b) * 1.01)  # mostly matched (mu - rho = lam)
+    X = 0.5 * x * x
+    neg = b < 0
+    pp, bb, sd, gl = chirp._ct_rules(X, np.where(neg, -lam, lam), np.where(neg, -a, a), np.abs(b))
+    d = np.minimum(1.0, np.minimum(np.abs(pp), np.abs(pp - 1.0)))
+    sd_set = np.where(bb * d >= 40.0, 0, np.where(bb * d >= 16.0, 1, 2))
+    seen = set()
+    for i in range(N):
+        br, q, ng, _, _, _ = nb._ct_branch(x[i], lam[i], a[i], b[i])
+        want = 1 if sd[i] else (2 if gl[i] else 0)
+        assert br == want, (x[i], lam[i], a[i], b[i])
+        if br == 1:
+            assert q == sd_set[i]
+        elif br == 2:
+            assert q == int(chirp._psi_nodes(bb[i:i + 1])[0])
+        assert ng == neg[i]
+        seen.add((br, q if br == 1 else 0))
+    assert seen >= {(0, 0), (1, 0), (1, 1), (1, 2), (2, 0)}
+
+
 def test_chirp_int_j0_pair_shares_loops_to_the_same_values():
     """Eq. 84's two chirp integrals (mu, rho) and (kappa, -rho) evaluated together equal chirp_int_j0_array."""
     rng = np.random.default_rng(6)

@@ -820,6 +820,25 @@ def _f0_minus_one(z: NDArray) -> NDArray[np.complex128]:
     return out
 
 
+def _ct_rules(X, l, a, b):
+    """The rules of :func:`chirp_int_j0_array` at points ``X = x^2/2`` with ``(lam, mu, rho) =
+    (l, a, b)`` after the conjugation of Eq. 39 (``b >= 0``): ``p = a/b``, ``beta = b X`` and
+    the masks of the steepest descent (``sd``) and the psi rule (``gl``); elsewhere the growing
+    quadrature. (The compiled kernel's ``_thrusting_nb._ct_branch`` repeats these constants;
+    tests/analytic/test_thrusting_nb.py checks that the two route alike.)"""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        p = a / b
+    matched = np.abs(l - a + b) <= 8 * np.finfo(float).eps * (np.abs(l) + np.abs(a) + np.abs(b))
+    beta = b * X
+    ok = matched & (b > 0) & ((p > 1) | (p < 0))
+    mp_ = np.minimum(np.abs(p), np.abs(p - 1.0))
+    psi_ok = mp_ >= 0.25
+    pref = ok & psi_ok & (beta <= _BETA_PSI_PREF) & (beta * np.minimum(1.0, mp_) < 16.0)
+    sd = ok & ~pref & (beta > _BETA_SD_T) & (beta * mp_ >= _POLE_MARGIN)
+    gl = ok & ~sd & (beta <= _BETA_PSI) & psi_ok
+    return p, beta, sd, gl
+
+
 def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLike) -> NDArray[np.complex128]:
     """``int_0^x exp(-i lam w^2/2) J_0(w; mu, rho) dw`` with arguments broadcast.
 
@@ -840,16 +859,7 @@ def chirp_int_j0_array(x: ArrayLike, lam: ArrayLike, mu: ArrayLike, rho: ArrayLi
     l, a, b = (np.where(neg, -v, v) for v in (l, a, b))
     X = 0.5 * x * x
     out = np.empty(x.shape, dtype=complex)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        p = a / b
-    matched = np.abs(l - a + b) <= 8 * np.finfo(float).eps * (np.abs(l) + np.abs(a) + np.abs(b))
-    beta = b * X
-    ok = matched & (b > 0) & ((p > 1) | (p < 0))
-    mp_ = np.minimum(np.abs(p), np.abs(p - 1.0))
-    psi_ok = mp_ >= 0.25
-    pref = ok & psi_ok & (beta <= _BETA_PSI_PREF) & (beta * np.minimum(1.0, mp_) < 16.0)
-    sd = ok & ~pref & (beta > _BETA_SD_T) & (beta * mp_ >= _POLE_MARGIN)
-    gl = ok & ~sd & (beta <= _BETA_PSI) & psi_ok
+    p, beta, sd, gl = _ct_rules(X, l, a, b)
     if np.any(gl):
         idx = np.flatnonzero(gl)
         nodes = _psi_nodes(beta[idx])  # only where used: elsewhere beta may be too large for int64
