@@ -314,10 +314,10 @@ def _step_size(c, k):
 
 
 @njit(cache=True)
-def _walk(xa, db, k, a, b, dq, isq, upward, extra, bd, ba, bb):
+def _walk(xa, db, k, a, b, dq, isq, upward, bd, ba, bb):
     """spherical._walk for one case: step from offset 0 towards ``db`` until the nodes are done
-    or have passed every query ``dq[j]`` (``isq[j]``) and ``extra`` (a further offset reached,
-    or NaN); record per query the nearest node and F there.  Returns F at the last node."""
+    or have passed every query ``dq[j]`` (``isq[j]``); record per query the nearest node and F
+    there.  Returns F at the last node."""
     sg = 1.0 if db > 0 else -1.0
     tol = 1e-13 * max(abs(db), 1e-300)
     beyond = -np.inf
@@ -325,8 +325,6 @@ def _walk(xa, db, k, a, b, dq, isq, upward, extra, bd, ba, bb):
         if isq[j]:
             bd[j], ba[j], bb[j] = 0.0, a, b
             beyond = max(beyond, sg * dq[j])
-    if not np.isnan(extra):
-        beyond = max(beyond, sg * extra)
     d = 0.0
     active = sg * (db - d) > tol
     while active:
@@ -420,7 +418,7 @@ def _one(i, t1, r0h, r0l, g2h, g2l, Uh, Ul, k, W, bad, ta, sh, sl, x, dm, oa, ob
                     dh, dl = _dd_add(sh[j], sl[j], -ah, -0.0)
                     dm[j] = (dh + dl) / sq
                     xp[j] = xw
-            _walk(xw, db, kk, pa, pb, dm, isq, db > 0, np.nan, bd, ba, bb)
+            _walk(xw, db, kk, pa, pb, dm, isq, db > 0, bd, ba, bb)
     elif not one_side:
         # all points inside the middle: anchored at the t = 0 point (last entry), F = 1 there
         ah, al, xa = sh[P - 1], sl[P - 1], x[P - 1]
@@ -433,10 +431,10 @@ def _one(i, t1, r0h, r0l, g2h, g2l, Uh, Ul, k, W, bad, ta, sh, sl, x, dm, oa, ob
                 up_to, dn_to = max(up_to, dm[j]), min(dn_to, dm[j])
         for j in range(P):
             isq[j] = mid[j] and dm[j] >= 0
-        _walk(xa, up_to, kk, 1.0 + 0j, 0j, dm, isq, True, np.nan, bd, ba, bb)
+        _walk(xa, up_to, kk, 1.0 + 0j, 0j, dm, isq, True, bd, ba, bb)
         for j in range(P):
             isq[j] = mid[j] and dm[j] < 0
-        _walk(xa, dn_to, kk, 1.0 + 0j, 0j, dm, isq, False, np.nan, bd2, ba2, bb2)
+        _walk(xa, dn_to, kk, 1.0 + 0j, 0j, dm, isq, False, bd2, ba2, bb2)
         for j in range(P):
             if isq[j]:
                 bd[j], ba[j], bb[j] = bd2[j], ba2[j], bb2[j]
