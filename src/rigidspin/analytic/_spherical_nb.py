@@ -52,6 +52,7 @@ from ..special._eft_nb import two_prod as _two_prod
 from ..special._eft_nb import two_sum as _two_sum
 from ..special.eft import TWO_PI
 from ._common import PARALLEL_LOCK
+from .spherical import _PI4_HI, _PI4_LO, _R_STIRLING
 from .spherical import _STIRLING as _STIRLING_T
 
 __all__ = ["propagator_chi_batch", "attitude_batch"]
@@ -116,8 +117,6 @@ def _dd_log(vh, vl):
 
 
 _STIRLING = np.array(_STIRLING_T)
-_R_STIRLING = 10.0
-_PI4_HI, _PI4_LO = 0.7853981633974483, 3.061616997868383e-17
 
 
 @njit(cache=True)
@@ -317,7 +316,7 @@ def _step_size(c, k):
 def _walk(xa, db, k, a, b, dq, isq, upward, bd, ba, bb):
     """spherical._walk for one case: step from offset 0 towards ``db`` until the nodes are done
     or have passed every query ``dq[j]`` (``isq[j]``); record per query the nearest node and F
-    there.  Returns F at the last node."""
+    there (``bd``, ``ba``, ``bb``)."""
     sg = 1.0 if db > 0 else -1.0
     tol = 1e-13 * max(abs(db), 1e-300)
     beyond = -np.inf
@@ -339,7 +338,6 @@ def _walk(xa, db, k, a, b, dq, isq, upward, bd, ba, bb):
                 if (nd <= od) if upward else (nd < od):
                     bd[j], ba[j], bb[j] = dn, a, b
         active = (sg * (db - dn) > tol) and (sg * dn <= beyond)
-    return a, b
 
 
 @njit(cache=True)

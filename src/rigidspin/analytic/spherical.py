@@ -344,14 +344,7 @@ def _asym_fund(x, k, nt, theta_red):
         G = G * y + g[n]
     G = G / x
     e = np.exp(1j * theta_red)
-    a = e * F
-    b = e * G
-    out = np.empty(x.shape + (2, 2), complex)
-    out[..., 0, 0] = a
-    out[..., 1, 0] = b
-    out[..., 0, 1] = -np.conj(b)
-    out[..., 1, 1] = np.conj(a)
-    return out
+    return _su2(e * F, e * G)
 
 
 def _inv_su2(F):
@@ -1321,13 +1314,7 @@ def _asym_fund_batch(x, f, g, nt, theta_red):
         G = G * y + gz[:, j]
     G = G / x
     e = np.exp(1j * theta_red)
-    a, b = e * F, e * G
-    out = np.empty(x.shape + (2, 2), complex)
-    out[..., 0, 0] = a
-    out[..., 1, 0] = b
-    out[..., 0, 1] = -np.conj(b)
-    out[..., 1, 1] = np.conj(a)
-    return out
+    return _su2(e * F, e * G)
 
 
 def _taylor_step_batch(F, c, h, k):
@@ -1367,7 +1354,7 @@ def _walk(xa, db, k, F0, dq, upward_ties):
     passed all its query offsets ``dq`` (J, Q; NaN = none).
 
     Returns, per query, the node nearest to it (ties to the larger offset, as the scalar's
-    search does) and F there, and F at the last node (the scalar's ``Fs[-1]``).
+    search does) and F there.
     ``upward_ties`` (a bool, or one per case) is False for walks towards lower offsets.
     """
     J, Q = dq.shape
@@ -1398,7 +1385,7 @@ def _walk(xa, db, k, F0, dq, upward_ties):
         best_F[a[ai], qi] = F[a[ai]]
         dist[a[ai], qi] = nd[ai, qi]
         active[a] = (sga * (dba - dn) > tla) & (sga * dn <= beyond[a])
-    return best_d, best_F, F, d
+    return best_d, best_F
 
 
 def _propagator_chi_batch(t1, r0, g2, U, k):
@@ -1461,12 +1448,13 @@ def _propagator_chi_batch(t1, r0, g2, U, k):
         ends = {1.0: _asym_fund_batch(Xf, f[fi], g[fi], nt[fi], thX),
                 -1.0: _asym_fund_batch(-Xf, f[fi], g[fi], nt[fi], thX) @ Nmat[fi]}  # F(+-X)
         xm = np.where(mid[fi], x[fi], np.nan)
+        sX = _sweep_phase(Xf, kf)
         for side in (1.0, -1.0):
             q = np.where((xm >= 0) if side > 0 else (xm < 0), side * xm, np.nan)  # |x| of the side's points
             has = ~np.all(np.isnan(q), 1)
             near = np.nanmin(np.where(has[:, None], q, 0.0), 1)
             far = np.nanmax(np.where(has[:, None], q, 0.0), 1)
-            from_end = _sweep_phase(Xf, kf) - _sweep_phase(near, kf) < _sweep_phase(far, kf)
+            from_end = sX - _sweep_phase(near, kf) < _sweep_phase(far, kf)
             sel = q == q
             rows, cols = np.nonzero(sel)
             ci = fi[rows]
@@ -1482,7 +1470,7 @@ def _propagator_chi_batch(t1, r0, g2, U, k):
         dh, dl = dd_add((s_hi, s_lo), (-ah, -al))
         dm = np.where(mid, (dh + dl) / sq[:, None], np.nan)
     for ci, xw, db, F0, sel in walks:
-        bd, bF, _, _ = _walk(xw, db, k[ci], F0, np.where(sel, dm[ci], np.nan), upward_ties=db > 0)
+        bd, bF = _walk(xw, db, k[ci], F0, np.where(sel, dm[ci], np.nan), upward_ties=db > 0)
         node_d[ci] = np.where(sel, bd, node_d[ci])
         node_F[ci] = np.where(sel[..., None, None], bF, node_F[ci])
     ii = np.flatnonzero(inside)
@@ -1491,8 +1479,8 @@ def _propagator_chi_batch(t1, r0, g2, U, k):
         I2 = np.broadcast_to(np.eye(2, dtype=complex), (ii.size, 2, 2)).copy()
         up_q = np.where(dq >= 0, dq, np.nan)
         dn_q = np.where(dq < 0, dq, np.nan)
-        bu, Fu, _, _ = _walk(xa_c[ii], np.maximum(np.nanmax(dq, 1), 0.0), k[ii], I2, up_q, upward_ties=True)
-        bdn, Fd, _, _ = _walk(xa_c[ii], np.minimum(np.nanmin(dq, 1), 0.0), k[ii], I2, dn_q, upward_ties=False)
+        bu, Fu = _walk(xa_c[ii], np.maximum(np.nanmax(dq, 1), 0.0), k[ii], I2, up_q, upward_ties=True)
+        bdn, Fd = _walk(xa_c[ii], np.minimum(np.nanmin(dq, 1), 0.0), k[ii], I2, dn_q, upward_ties=False)
         upside = ~np.isnan(up_q)
         node_d[ii] = np.where(upside, bu, bdn)
         node_F[ii] = np.where(upside[..., None, None], Fu, Fd)
