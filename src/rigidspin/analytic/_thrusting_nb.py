@@ -423,6 +423,26 @@ def _e_p(p):
     return -math.atan(1.0 / r) / r
 
 
+@_jit_inline
+def _sqrt_1_iy(y):
+    """``chirp._sqrt_1_iy`` in parts, y >= 0: ``(r, u, w)`` with ``r = sqrt(1 + y^2)`` and
+    ``sqrt(1 +- i y) = u +- i w`` (``u = sqrt((r + 1)/2)``, ``w = sqrt(y^2 / (2 (r + 1)))``, no
+    cancellation); straight-line, for the vectorised node loops (sqrt(1 + y^2) for hypot: y <= 100/8)."""
+    r = math.sqrt(1.0 + y * y)
+    return r, math.sqrt(0.5 * (r + 1.0)), math.sqrt(0.5 * (y * y) / (r + 1.0))
+
+
+@_jit_inline
+def _csum(re, im):
+    """``complex(sum re, sum im)``, the node terms of a vectorised loop summed in order."""
+    a = 0.0
+    b = 0.0
+    for i in range(re.size):
+        a += re[i]
+        b += im[i]
+    return complex(a, b)
+
+
 @_jit
 def _q_sd(beta, p, tab):
     """``chirp._q_sd``: int_0^1 exp(-i beta s^2)/(p - s^2) ds by steepest descent."""
@@ -438,27 +458,21 @@ def _q_sd(beta, p, tab):
     else:
         j = 2
     n = (_QSD_N[j] + 7) // 8 * 8  # the padded set (zero-weight nodes past _QSD_N[j])
-    # leg B's terms (-i/2) w / (sqrt(1 - i y) (p - 1 + i y)) in a vectorised loop: the square root
-    # as chirp._sqrt_1_iy with sqrt(1 + y^2) for its hypot, the division as conj(d) / |d|^2 (y <= 100 / 16)
+    # leg B's terms (-i/2) w / (sqrt(1 - i y) (p - 1 + i y)) in a vectorised loop, the division as
+    # conj(d) / |d|^2
     tr = _carray(_stack_f64(24), (n,))  # n <= 24 (_QSD_N)
     ti = _carray(_stack_f64(24), (n,))
     pm = p - 1.0
     for i in range(n):
         y = _QSD_Z[j, i] / beta
-        r1 = math.sqrt(1.0 + y * y) + 1.0
-        sr = math.sqrt(0.5 * r1)
-        si = -math.sqrt(0.5 * (y * y) / r1)
+        _, sr, si = _sqrt_1_iy(y)
+        si = -si  # sqrt(1 - i y) = sr + i si
         dr = sr * pm - si * y
         di = sr * y + si * pm
         g = (-0.5 * _QSD_W[j, i]) / (dr * dr + di * di)
         tr[i] = di * g
         ti[i] = dr * g
-    ar = 0.0
-    ai = 0.0
-    for i in range(n):
-        ar += tr[i]
-        ai += ti[i]
-    LB = complex(math.cos(beta), -math.sin(beta)) * complex(ar, ai) / beta
+    LB = complex(math.cos(beta), -math.sin(beta)) * _csum(tr, ti) / beta
     return LA - LB
 
 
@@ -481,12 +495,7 @@ def _j0_gl(X, a, b, n, tab):
             q = (sn / h if h != 0.0 else 1.0) * _GL_W[r, i]
             tr[i] = cs * q
             ti[i] = sn * q
-        cr = 0.0
-        ci = 0.0
-        for i in range(n):
-            cr += tr[i]
-            ci += ti[i]
-        return X * complex(cr, ci)
+        return X * _csum(tr, ti)
     cr = 0.0
     ci = 0.0
     for i in range(n):
@@ -606,6 +615,17 @@ def _psi_weights(r, n, c, out):
         out[i] = _PSI_W[r, i] * _atan(c * _PSI_TAN[r, i]) * _PSI_SIN[r, i]
 
 
+@_jit_inline
+def _psi_r(ss, sc, W):
+    """``chirp._t_psi``'s ``R1 = -2 sum sin^2 h W + 2i sum sin h cos h W`` over the nodes, in order."""
+    s1 = 0.0
+    s2 = 0.0
+    for i in range(W.size):
+        s1 += ss[i] * W[i]
+        s2 += sc[i] * W[i]
+    return complex(-2.0 * s1, 2.0 * s2)
+
+
 @_jit
 def _t_psi(x, X, lam, b, p, n, tab):
     """``chirp._t_psi`` with n psi nodes."""
@@ -617,12 +637,7 @@ def _t_psi(x, X, lam, b, p, n, tab):
     W = _carray(_stack_f64(64), (n,))
     _psi_sines(r, n, beta, ss, sc)
     _psi_weights(r, n, c, W)
-    s1 = 0.0
-    s2 = 0.0
-    for i in range(n):
-        s1 += ss[i] * W[i]
-        s2 += sc[i] * W[i]
-    R1 = complex(-2.0 * s1, 2.0 * s2)
+    R1 = _psi_r(ss, sc, W)
     return x / complex(0.0, b) * (R1 / (c * p) - _f0_minus_one(lam * X, tab) * _e_p(p))
 
 
@@ -643,9 +658,7 @@ def _tsd_sums(q, beta, c):
     for i in range(n):
         v = _TSD_Z[q, i] / beta
         sv = math.sqrt(v)
-        hv = math.sqrt(1.0 + v * v)
-        s1r = math.sqrt(0.5 * (hv + 1.0))
-        s1i = math.sqrt(0.5 * (v * v) / (hv + 1.0))  # s1 = s1r - i s1i, conj(s1) = s1r + i s1i
+        hv, s1r, s1i = _sqrt_1_iy(v)  # s1 = s1r - i s1i, conj(s1) = s1r + i s1i
         f = sv / (c * hv)
         ar, ai = _catan(h * (s1r - s1i) * f, h * (s1r + s1i) * f)  # e4 conj(s1) f
         g = c * _TSD_W[q, i] / sv  # times e^{-i pi/4} = h (1 - i)
@@ -653,9 +666,7 @@ def _tsd_sums(q, beta, c):
         ri[i] = h * (ai - ar) * g
         y = _TSD_Z2[q, i] / beta
         sy = math.sqrt(y)
-        r2 = math.sqrt(1.0 + y * y)
-        s2r = math.sqrt(0.5 * (r2 + 1.0))
-        s2i = math.sqrt(0.5 * (y * y) / (r2 + 1.0))  # s2 = s2r + i s2i
+        r2, s2r, s2i = _sqrt_1_iy(y)  # s2 = s2r + i s2i
         f2 = c * sy / r2
         # wv = e^{-i pi/4} conj(s2) f2 = h (1 - i)(s2r - i s2i) f2 = h ((s2r - s2i) - i (s2r + s2i)) f2
         br, bi = _catan(h * (s2r - s2i) * f2, -h * (s2r + s2i) * f2)
@@ -665,13 +676,7 @@ def _tsd_sums(q, beta, c):
         wt = _TSD_W2[q, i] / (c * sy * r2 * r2)
         pr[i] = (br * gr - bi * gi) * wt
         pi_[i] = (br * gi + bi * gr) * wt
-    a = b = d = e = 0.0
-    for i in range(n):
-        a += rr[i]
-        b += ri[i]
-        d += pr[i]
-        e += pi_[i]
-    return complex(a, b), complex(d, e)
+    return _csum(rr, ri), _csum(pr, pi_)
 
 
 @_jit
@@ -746,10 +751,6 @@ def _t_pair(br, q, x, X, b, lam1, p1, lam2, p2, tab):
     c2 = math.sqrt((p2 - 1.0) / p2)
     if br == 2:
         r = q // 8 - 3
-        s11 = 0.0
-        s12 = 0.0
-        s21 = 0.0
-        s22 = 0.0
         ss = _carray(_stack_f64(64), (q,))  # q <= 64 (the psi rules)
         sc = _carray(_stack_f64(64), (q,))
         W1 = _carray(_stack_f64(64), (q,))
@@ -757,13 +758,8 @@ def _t_pair(br, q, x, X, b, lam1, p1, lam2, p2, tab):
         _psi_sines(r, q, beta, ss, sc)
         _psi_weights(r, q, c1, W1)
         _psi_weights(r, q, c2, W2)
-        for i in range(q):
-            s11 += ss[i] * W1[i]
-            s12 += sc[i] * W1[i]
-            s21 += ss[i] * W2[i]
-            s22 += sc[i] * W2[i]
-        R1 = complex(-2.0 * s11, 2.0 * s12)
-        R2 = complex(-2.0 * s21, 2.0 * s22)
+        R1 = _psi_r(ss, sc, W1)
+        R2 = _psi_r(ss, sc, W2)
         g1 = _f0_minus_one(lam1 * X, tab)
         # Eq. 84's pair has lam2 = -lam1 (opposite conjugations of Eq. 39): F_0 - 1 there is the conjugate, exactly
         g2 = g1.conjugate() if lam2 == -lam1 else _f0_minus_one(lam2 * X, tab)
