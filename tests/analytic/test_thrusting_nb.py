@@ -243,6 +243,19 @@ def test_fn_branches():
     assert _rel(v, ref).max() <= 1e-15
 
 
+def _worst_ulp(fn, ref, xs, dps):
+    """Largest error in ulp of the correctly rounded value over xs: ``fn(x)`` (a float) against
+    ``ref(mpf x)`` at dps digits."""
+    import mpmath as mp
+
+    worst = 0.0
+    with mp.workdps(dps):
+        for v in xs:
+            r = float(ref(mp.mpf(float(v))))
+            worst = max(worst, abs(fn(float(v)) - r) / np.spacing(max(abs(r), 1e-300)))
+    return worst
+
+
 def test_sincos_against_mpmath():
     """The kernels' vectorisable sine and cosine: pi/2's three parts (the first two of 33
     significant bits, so n times them is exact for |n| < 2**20; their sum within 1e-36 of pi/2),
@@ -259,12 +272,8 @@ def test_sincos_against_mpmath():
     near = np.arange(-2000, 2000, 7) * (np.pi / 2) + rng.uniform(-1e-9, 1e-9, 572)
     h = np.r_[rng.uniform(-10.0, 10.0, 600), 10.0 ** rng.uniform(-300, 6, 600) * rng.choice([-1, 1], 600),
               near, 1e6, -1e6, 0.0]
-    worst = 0.0
-    with mp.workdps(30):
-        for v in h:
-            sn, cs = nb._sincos(float(v))
-            for got, ref in ((sn, float(mp.sin(mp.mpf(float(v))))), (cs, float(mp.cos(mp.mpf(float(v)))))):
-                worst = max(worst, abs(got - ref) / np.spacing(max(abs(ref), 1e-300)))
+    worst = max(_worst_ulp(lambda v: nb._sincos(v)[0], mp.sin, h, 30),
+                _worst_ulp(lambda v: nb._sincos(v)[1], mp.cos, h, 30))
     assert worst <= 3.0, worst
 
 
@@ -277,11 +286,7 @@ def test_atan_against_mpmath():
     x = np.r_[10.0 ** rng.uniform(-300, 300, 1000) * rng.choice([-1, 1], 1000), rng.uniform(-3.0, 3.0, 1000),
               nb._TAN_PI_8 * (1 + rng.uniform(-1e-12, 1e-12, 50)), 1 + rng.uniform(-1e-12, 1e-12, 50),
               -1 - rng.uniform(0, 1e-12, 20), 0.0, 1.0, -1.0, np.inf, -np.inf]
-    worst = 0.0
-    with mp.workdps(30):
-        for v in x:
-            ref = float(mp.atan(mp.mpf(float(v))))
-            worst = max(worst, abs(nb._atan(float(v)) - ref) / np.spacing(max(abs(ref), 1e-300)))
+    worst = _worst_ulp(nb._atan, mp.atan, x, 30)
     assert worst <= 2.0, worst
 
 
@@ -294,11 +299,7 @@ def test_log1p_and_complex_atan_against_mpmath():
     rng = np.random.default_rng(11)
     t = np.r_[10.0 ** rng.uniform(-300, 300, 600), rng.uniform(0.0, 3.0, 600), 0.0, 1e-17, 2.0**-53, 1.0,
               np.sqrt(2.0) - 1.0, 2.0**1000]
-    worst = 0.0
-    with mp.workdps(40):
-        for v in t:
-            ref = float(mp.log1p(mp.mpf(float(v))))
-            worst = max(worst, abs(nb._log1p(float(v)) - ref) / np.spacing(max(abs(ref), 1e-300)))
+    worst = _worst_ulp(nb._log1p, mp.log1p, t, 40)
     assert worst <= 2.0, worst
     n = 1500
     z = (rng.uniform(-3, 3, n) + 1j * rng.uniform(-3, 3, n)) * 10.0 ** rng.uniform(-6, 3, n)
