@@ -103,7 +103,7 @@ def test_numerical_horizon_refused_and_interrupt_is_clean(tmp_path, capsys, monk
                     "[initial]\nomega = [0.1, 0.0, 1.0]\n[time]\nstop = 1e12\nnum = 3\n")
     assert main(["solve", str(case)]) == 2  # auto: no closed form, and integration would never end
     err = capsys.readouterr().err
-    assert err.startswith("rigidspin: error: time.stop: numerical integration to t = 1e+12 s")
+    assert err.startswith("rigidspin: error: time (the last output time): numerical integration to t = 1e+12 s")
     assert "Traceback" not in err
 
     def interrupted(*_a, **_k):
@@ -187,7 +187,9 @@ def test_small_messages(tmp_path, capsys):
     tr = rigidspin.solve(rigidspin.example("tsiotras-longuski"), "auto")
     # (issue 12 item 1: omega and attitude reported separately, a proven bound called a bound)
     assert "zero_order+beck1994 rejected: omega: bound" in tr.reason and "relative" in tr.reason
-    assert "first_order+beck1994 rejected: omega: estimate" in tr.reason and "attitude: estimate" in tr.reason
+    assert "first_order+beck1994 rejected: omega: estimate" in tr.reason
+    # (issue 22: where the small angles are stretched, no attitude estimate is accepted, and auto says so)
+    assert "attitude: an error estimate is not accepted where the method's assumptions fail (small-angle" in tr.reason
 
 
 def test_compare_plot_of_identical_sides(tmp_path, capsys):

@@ -160,7 +160,8 @@ def test_csv_units_and_orders(tmp_path):
     ("time [s],qx,qy,qz,qw", _rows(), r"column 't' is missing"),
     ("t [min],qx,qy,qz,qw", _rows(), r"column 't': unit 'min'"),
     ("t [s],qx,qy,qz,qw,omega1 [rad/s],omega2 [rad/s]", _rows(), r"omega column 'omega3' is missing"),
-    (GOOD_HEADER, [*_rows(3), "2,0,0,0,1,0.1,0.2,0.3"], r"row 4 \(line 5\), column 't'.*duplicate"),
+    (GOOD_HEADER, [*_rows(3), "2,0,0,0,1,0.1,0.2,0.3"], None),  # a repeated time repeating its state: valid
+    (GOOD_HEADER, [*_rows(3), "2,0,0,0,1,0.1,0.25,0.3"], r"row 4 \(line 5\), column 't'.*repeats.*different state"),
     (GOOD_HEADER, [*_rows(3), "1.5,0,0,0,1,0.1,0.2,0.3"], r"row 4 \(line 5\), column 't'.*backwards"),
     (GOOD_HEADER, [*_rows(3), "3,0,0,0,1,0.1,nan,0.3"], r"row 4 \(line 5\), column 'omega2'.*not a finite"),
     (GOOD_HEADER, [*_rows(2), "2,0,0,0,1.001,0.1,0.2,0.3"], r"row 3 \(line 4\), quaternion.*off unit length by 0.001"),
@@ -168,6 +169,9 @@ def test_csv_units_and_orders(tmp_path):
     (GOOD_HEADER, [*_rows(2), "3,0,0,0,1,0.1,0.3"], r"not a table of numbers|rows have"),
 ])
 def test_csv_refusals(tmp_path, header, rows, match):
+    if match is None:
+        assert read_trajectory(_csv(tmp_path, header, rows)).t.size == len(rows)
+        return
     with pytest.raises(CaseError, match=match):
         read_trajectory(_csv(tmp_path, header, rows))
 
@@ -200,9 +204,9 @@ def test_aem_refusals(tmp_path, exact):
         read_trajectory(p)
     lines = text.splitlines()
     k = lines.index("DATA_START") + 3
-    lines[k] = lines[k - 1]
+    lines[k] = lines[k - 1].split()[0] + " " + " ".join(lines[k].split()[1:])  # the epoch before, another state
     p.write_text("\n".join(lines))
-    with pytest.raises(CaseError, match=rf"row 3 \(line {k + 1}\), column 'epoch'.*duplicate"):
+    with pytest.raises(CaseError, match=rf"row 3 \(line {k + 1}\), column 'epoch'.*repeats.*different state"):
         read_trajectory(p)
     p.write_text(text.replace("ATTITUDE_TYPE = QUATERNION/ANGVEL", "ATTITUDE_TYPE = EULER_ANGLE"))
     with pytest.raises(CaseError, match="ATTITUDE_TYPE = EULER_ANGLE"):

@@ -159,8 +159,9 @@ def test_table_units_and_what_the_angle_is():
 def test_verify_skipped_where_integration_is_refused():
     c = rigidspin.example("romano-theorem2").replace(t=[0.0, 1e7])
     tr = rigidspin.solve(c, verify=True)  # the exact result stands; integrating 1e7 s is refused
-    assert tr.exact and tr.extra["verify"]["skipped"].startswith("time.stop: ")
-    assert tr.warnings[-1].startswith("not verified against numerical integration: time.stop: integrating 1e+07 s")
+    assert tr.exact and tr.extra["verify"]["skipped"].startswith("time (the last output time): ")
+    assert tr.warnings[-1].startswith("not verified against numerical integration: time (the last output time): "
+                                      "integrating 1e+07 s")
     assert json.loads(tr.to_json())["verify"]["skipped"] == tr.extra["verify"]["skipped"]
     ok = rigidspin.solve(rigidspin.example("romano-theorem5"), verify=True)
     assert ok.extra["verify"]["attitude"] < 1e-9 and len(ok.extra["verify"]["times"]) == 5

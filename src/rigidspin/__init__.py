@@ -19,10 +19,13 @@ __all__ = [
     "MethodError",
     "Trajectory",
     "applicable_methods",
+    "Batch",
     "example",
     "example_names",
     "load_case",
     "solve",
+    "solve_batch",
+    "solve_dispersion",
 ]
 __version__ = "0.1.0"
 
@@ -30,7 +33,15 @@ __version__ = "0.1.0"
 _SUBMODULES = ("batch", "reference", "validate", "formats", "special", "analytic", "numerical", "rotations", "plots")
 
 
+#: Top-level names imported from their module on first use (the batch module is not needed by a plain solve).
+_LAZY = {"solve_batch": "batch", "solve_dispersion": "batch", "Batch": "batch"}
+
+
 def __getattr__(name: str):
+    if name in _LAZY:
+        import importlib
+
+        return getattr(importlib.import_module(f".{_LAZY[name]}", __name__), name)
     if name in _SUBMODULES:
         import importlib
 

@@ -239,9 +239,12 @@ def summary_text(cols: dict, units: dict, *, by: str | None = None, worst: int =
             lines.append(f"{n:22s} {units.get(n, '-'):>9s} (not computed, or unknown for every sample)")
             continue
         pct = np.percentile(v, PERCENTILES)
-        with np.errstate(over="ignore", invalid="ignore"):
-            mean, std = v.mean(), (v.std(ddof=1) if v.size > 1 else 0.0)
-        ms = "".join(f" {x:12.5g}" if np.isfinite(x) else f" {'overflow':>12s}" for x in (mean, std))
+        # scaled by the largest magnitude first, so that neither the sum nor the squares overflow
+        scale = float(np.max(np.abs(v)))
+        scale = scale if scale > 0 else 1.0
+        u = v / scale
+        mean, std = scale * u.mean(), scale * (u.std(ddof=1) if v.size > 1 else 0.0)
+        ms = "".join(f" {x:12.5g}" for x in (mean, std))
         note = ""
         if n.startswith("err_") and units.get(n) == "relative" and np.any(v > 1):
             note = f"  ({int(np.sum(v > 1))} samples with a bound above 1: uninformative there)"

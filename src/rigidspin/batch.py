@@ -323,12 +323,18 @@ def _auto_message(k: int, key: tuple[str, str], why: str, rtol: float) -> str:
             "--method numerical integrates each one")
 
 
-def _vector_misses(figs: dict[str, NDArray], kinds: dict[str, str], rtol: float, k: int) -> str:
-    """The rule of solve.assess on one sample's figures from a vectorised kernel ("" when it meets rtol)."""
+def _vector_misses(figs: dict[str, NDArray], kinds: dict[str, str], rtol: float, k: int,
+                   invalid: set[str] = frozenset()) -> str:
+    """The rule of solve.assess on one sample's figures from a vectorised kernel ("" when it meets rtol);
+    ``invalid``: the parts whose assumptions fail for this sample, so that no estimate of them is accepted."""
     out = []
     for part, v in figs.items():
         kind = kinds.get(part, "none")
         if kind == "exact":
+            continue
+        if part in invalid and kind != "bound":
+            out.append(f"{part}: an error estimate is not accepted where the method's assumptions fail "
+                       "(spin-up conditions of Tsiotras & Longuski or small angles of Beck & Longuski)")
             continue
         x = float(v[k])
         if not np.isfinite(x):
@@ -405,12 +411,19 @@ def _solve_block(case: Case, key: tuple[str, str], params: dict[str, NDArray], o
     if out is not None:
         for k, msg in out.get("errors", {}).items():
             errors[k] = _relabel(msg, offset + k)
+        # the rules of Case validation hold for every sample, whichever kernel solved it (a vectorised kernel
+        # computes numbers for inputs a Case would refuse: they must not come back as ok rows)
+        for k, msg in _sample_rules(params).items():
+            if not errors[k]:
+                errors[k] = _relabel(msg, offset + k)
         for k in out.get("scalar", ()):  # samples the kernel left to the scalar path
             one(int(k))
+        invalid = out.get("invalid")
         if check:
             for k in range(K):
                 if not errors[k]:
-                    why = _vector_misses(figs, kinds, case.rtol, k)
+                    why = _vector_misses(figs, kinds, case.rtol, k,
+                                         {p for p, m in (invalid or {}).items() if bool(m[k])})
                     if why:
                         errors[k] = _auto_message(offset + k, key, why, case.rtol)
     else:
@@ -435,6 +448,23 @@ def _solve_block(case: Case, key: tuple[str, str], params: dict[str, NDArray], o
     res.update({f"err_{p}": v for p, v in figs.items()})
     res.update({f"kind_{p}": np.str_(kinds.get(p, "none")) for p in parts})
     return res
+
+
+def _sample_rules(params: dict[str, NDArray]) -> dict[int, str]:
+    """The Case rules on dispersed inputs, vectorised: {sample: message} for those that break one."""
+    from .case import inertia_rule
+
+    out: dict[int, str] = {}
+    if "inertia" in params:
+        I = np.asarray(params["inertia"], dtype=float)
+        for k, why in enumerate(inertia_rule(I)):
+            if why:
+                out[k] = f"body.inertia: {why} (got {I[k].tolist()})"
+    if "mass" in params:
+        m = np.asarray(params["mass"], dtype=float)
+        for k in np.flatnonzero(~(m > 0)):
+            out.setdefault(int(k), f"body.mass: must be > 0 (got {float(m[k])!r})")
+    return out
 
 
 def _nonzero(s: NDArray) -> NDArray:

@@ -144,6 +144,26 @@ def _times(spec: Mapping[str, Any]) -> NDArray[np.float64]:
     return start + step * np.arange(n)
 
 
+def inertia_rule(inertia) -> list[str]:
+    """The rule every body's principal moments obey, for K rows ``(K, 3)`` at once: per row ``""`` where it
+    holds, else the broken rule as a sentence. A :class:`Case` and every sample of a batch are held to it.
+
+    All moments > 0, and the triangle inequality ``I_i + I_j >= I_k`` with a round-off slack of 1e-12
+    relative."""
+    I = np.asarray(inertia, dtype=float).reshape(-1, 3)
+    out = [""] * I.shape[0]
+    for r in np.flatnonzero(~np.all(I > 0, axis=1)):
+        out[r] = "all principal moments must be > 0"
+    for k in range(3):
+        i, j = [m for m in range(3) if m != k]
+        for r in np.flatnonzero(I[:, i] + I[:, j] < I[:, k] * (1 - 1e-12)):
+            if not out[r]:
+                out[r] = (f"must satisfy the triangle inequality I{i + 1} + I{j + 1} >= I{k + 1}, as every rigid "
+                          "body does (some published integrator test bodies break it, e.g. Hairer, Lubich & "
+                          "Wanner's (2, 1, 2/3): they are not physical bodies)")
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class Case:
     """One rigid-body maneuver: body, loads, initial state, output times, method.
@@ -209,19 +229,9 @@ class Case:
     def __post_init__(self) -> None:
         set_ = object.__setattr__
         inertia = _array("body.inertia", self.inertia, (3,))
-        if np.any(inertia <= 0):
-            raise _fail("body.inertia", "all principal moments must be > 0", inertia.tolist())
-        for k in range(3):
-            i, j = [m for m in range(3) if m != k]
-            # Triangle inequality of principal moments, with round-off slack.
-            if inertia[i] + inertia[j] < inertia[k] * (1 - 1e-12):
-                raise _fail(
-                    "body.inertia",
-                    f"must satisfy the triangle inequality I{i + 1} + I{j + 1} >= I{k + 1}, as every rigid "
-                    "body does (some published integrator test bodies break it, e.g. Hairer, Lubich & Wanner's "
-                    "(2, 1, 2/3): they are not physical bodies)",
-                    inertia.tolist(),
-                )
+        why = inertia_rule(inertia)[0]
+        if why:
+            raise _fail("body.inertia", why, inertia.tolist())
         set_(self, "inertia", inertia)
         set_(self, "omega0", _array("initial.omega", self.omega0, (3,)))
         t = _array("time.times", self.t, (-1,))

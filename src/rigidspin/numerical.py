@@ -186,7 +186,8 @@ def propagate(
     revs = w_bound * T / (2.0 * np.pi)
     if not revs <= max_revolutions:
         raise ValueError(
-            f"time.stop: numerical integration to t = {T:.3g} s would cover up to {revs:.2g} revolutions "
+            f"time (the last output time): numerical integration to t = {T:.3g} s would cover up to {revs:.2g} "
+            "revolutions "
             f"(|omega| up to {w_bound:.3g} rad/s), more than its limit of {max_revolutions:.3g}: "
             "shorten the horizon, or use a closed form where one applies"
         )

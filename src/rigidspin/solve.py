@@ -189,14 +189,28 @@ def _is_bound(kind: str) -> bool:
 
 
 def _misses(traj: Trajectory, bounds, rtol: float, kinds, *, safety: bool = True) -> list[str]:
-    """Sentences for each part whose bound/estimate (times the safety factor for estimates) misses rtol."""
+    """Sentences for each part whose bound/estimate (times the safety factor for estimates) misses rtol.
+
+    Where the method's validity conditions fail (``extra["validity"]``: the spin-up assumptions of T&L,
+    the small angles of Beck & Longuski), an estimate is not trusted at all: the estimates were derived, and
+    their safety factors measured, where those hold (a deep spin-down had the first-order estimate 1e5x too
+    small). A proven bound still counts."""
     out = []
+    validity = traj.extra.get("validity", {})
+    voided: list[str] = []
     for part in _parts(traj):
         if part in traj.exact_parts:
             continue
         b = bounds.get(part)
         if b is None:
             out.append(f"{part}: no error bound or estimate")
+            continue
+        kind = kinds.get(part, "")
+        if safety and validity.get(part) and not (_is_bound(kind) or _is_integration(kind)):
+            voided.append(part)
+            if len(voided) == 1:
+                out.append("")  # filled in below, once for every part it voids
+                at = len(out) - 1
             continue
         b = np.asarray(b, dtype=float)
         if b.size and not np.all(np.isfinite(b)):
@@ -216,6 +230,10 @@ def _misses(traj: Trajectory, bounds, rtol: float, kinds, *, safety: bool = True
             unit = "rad" if part == "attitude" else f"{_UNITS[part]}, relative {rel:.2g}"
             note = "" if f == 1.0 else f" (x{f:g} safety: {rel * f:.2g})"
             out.append(f"{part}: {'bound' if bound else 'estimate'} {worst:.2g} {unit}{note} > rtol {rtol:.2g}")
+    if voided:
+        why = validity[voided[-1]][0].rstrip(".")
+        out[at] = (f"{', '.join(voided)}: {'an error estimate is' if len(voided) == 1 else 'error estimates are'} "
+                   f"not accepted where the method's assumptions fail ({why})")
     return out
 
 
@@ -259,8 +277,8 @@ def _auto(case: Case) -> tuple[Solver, str, Trajectory | None]:
         if not s.auto or s.applies(case) is not None:
             continue
         try:
-            traj = s.run(case)
-        except (ValueError, FloatingPointError) as exc:
+            traj = _run(s, case)
+        except CaseError as exc:
             reasons.append(f"{s.solution} failed ({exc})")
             continue
         ok, why = assess(traj, case.rtol)
@@ -327,7 +345,7 @@ def solve(case: Case, method: str | None = None, *, verify: bool = False) -> Tra
         solver, reason = _named(case, method)
         traj = None
     if traj is None:
-        traj = solver.run(case)
+        traj = _run(solver, case)
     _check_finite(traj)
     traj = replace(traj, reason=reason, case_name=case.name)
     if traj.euler312 is None:  # the 3-1-2 angles for every method, from R_NB
@@ -343,6 +361,20 @@ def solve(case: Case, method: str | None = None, *, verify: bool = False) -> Tra
             traj = replace(traj, warnings=(*traj.warnings, f"not verified against numerical integration: {exc}"))
         traj = replace(traj, extra={**traj.extra, "verify": check})
     return traj
+
+
+def _run(solver: Solver, case: Case) -> Trajectory:
+    """``solver.run(case)``: a method's refusal (a ValueError of the numeric core) comes out as a
+    :class:`~rigidspin.case.CaseError` (one type to catch, the same message); floating-point warnings of
+    intermediate steps stay inside (any non-finite number that reaches the result is refused by
+    :func:`_check_finite`, with a message)."""
+    try:
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
+            return solver.run(case)
+    except CaseError:
+        raise
+    except (ValueError, FloatingPointError, OverflowError, ZeroDivisionError) as exc:
+        raise CaseError(str(exc)) from exc
 
 
 def _check_finite(traj: Trajectory) -> None:
@@ -376,9 +408,9 @@ def _check_representable(case: Case) -> None:
         turn = h / float(I.min()) * T
         sq = h * h * float(I.max())
     if not (np.isfinite(h) and np.isfinite(turn) and np.isfinite(sq)):
-        raise CaseError(f"initial.omega, time.stop: the angular momentum or the angle turned by t = {T:.3g} s "
-                        f"overflows double precision (|I omega0| + |M| t = {h:.3g} kg m^2/s); no method can "
-                        "represent this motion")
+        raise CaseError(f"initial.omega, time (the last output time): the angular momentum or the angle turned by "
+                        f"t = {T:.3g} s overflows double precision (|I omega0| + |M| t = {h:.3g} kg m^2/s); no method "
+                        "can represent this motion")
 
 
 def _with_euler312(traj: Trajectory) -> Trajectory:
@@ -439,8 +471,8 @@ def verify_against_numerical(case: Case, traj: Trajectory, samples: int = 5) -> 
     sub = case.replace(t=case.t[idx])
     cost = _verify_cost(sub, VERIFY_RTOL)
     if cost > VERIFY_MAX_SECONDS:
-        raise ValueError(f"time.stop: integrating {case.t[-1]:.3g} s at rtol {VERIFY_RTOL:g} would take about "
-                         f"{cost:.0f} s (more than {VERIFY_MAX_SECONDS:.0f} s)")
+        raise ValueError(f"time (the last output time): integrating {case.t[-1]:.3g} s at rtol {VERIFY_RTOL:g} "
+                         f"would take about {cost:.0f} s (more than {VERIFY_MAX_SECONDS:.0f} s)")
     ref = numerical_reference(sub, rtol=VERIFY_RTOL)
     loose = numerical_reference(sub, rtol=VERIFY_RTOL * 10)
     mine = Trajectory(

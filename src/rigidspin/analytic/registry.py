@@ -14,7 +14,7 @@ from fractions import Fraction
 import numpy as np
 
 from ..case import Case
-from ..rotations import dcm_from_euler312
+from ..rotations import dcm_from_euler312, rotation_angle_between
 from ..solver import Solver
 from ..special.eft import MAX_PHASE, phase_error
 from ..trajectory import Trajectory
@@ -78,8 +78,17 @@ def _pack(case: Case, solution: str, omega, R_NB) -> Trajectory:
     )
 
 
+def _sphere_moment(I):
+    """The moment of a sphere's (K, 3) or (3,) inertia: the common value where the three are equal (their mean,
+    (I + I + I) / 3, is 1 ulp off I for ~15 % of values, which turns the attitude by ~1e-16 of the angle: 1.7e-10
+    rad at 1e8 s), else their mean (within MATCH_RTOL of each)."""
+    I = np.asarray(I, dtype=float)
+    same = (I[..., 0] == I[..., 1]) & (I[..., 1] == I[..., 2])
+    return np.where(same, I[..., 0], I.mean(axis=-1))
+
+
 def _run_sphere(case: Case) -> Trajectory:
-    I = float(case.inertia.mean())
+    I = float(_sphere_moment(case.inertia))
     # Romano Theorem 1 / Corollary 2 (torque-free when torque is absent)
     omega, R = spherical.sphere(case.t, I, case.torque_at_zero, case.omega0, case.R0)
     return _pack(case, "romano2008.theorem1", omega, R)
@@ -192,7 +201,7 @@ def _kernel_sphere(case, I, M, w0):
     if M is None:
         M = np.broadcast_to(case.torque_at_zero, w0.shape)
     # Romano Theorem 1 / Corollary 2, I = mean of the (matching) moments as in _run_sphere
-    return spherical.sphere_batch(case.t, I.mean(axis=1), M, w0, case.R0)
+    return spherical.sphere_batch(case.t, _sphere_moment(I), M, w0, case.R0)
 
 
 def _kernel_theorem2(case, I, M, w0):
@@ -317,13 +326,28 @@ def _beck_attitude_velocity(case: Case):
     att_est = thrusting.attitude_error_estimate(case.t, case.inertia, M, case.omega0, e0)
     # |delta v| is a norm, the same in the frame N' of the angles and in N
     vel_est = None if vel is None else thrusting.velocity_error_estimate(
-        case.t, case.inertia, M, case.omega0, e0, case.force_body, case.mass)
+        case.t, case.inertia, M, case.omega0, e0, case.force_body, case.mass, vz=case.axial_velocity)
+    if case.fresnel != "exact":
+        # the estimates are those of the exact-Fresnel solution; Boersma's approximation (Beck & Longuski
+        # Eqs. 58-61) adds its own difference to them (triangle inequality): a figure belongs to the variant
+        # that was computed
+        ang_ex, vp_ex = thrusting.angles_and_velocity(case.t, case.inertia, M, case.omega0, e0, case.force_body,
+                                                      case.mass, R_frame.T @ case.v0, fresnel="exact",
+                                                      vz=case.axial_velocity)
+        att_est = att_est + rotation_angle_between(dcm_from_euler312(angles), dcm_from_euler312(ang_ex))
+        if vel_est is not None:
+            vel_est = vel_est + np.linalg.norm(vp - vp_ex, axis=-1)
     in_N = case.euler312_0 is not None or np.array_equal(case.R0, np.eye(3))
     return R_NB, vel, angles, in_N, warns, att_est, vel_est
 
 
 def _spinup_trajectory(case: Case, method: str, solution: str, omega, bound, bound_kind: str) -> Trajectory:
     R_NB, vel, angles, in_N, warns, att_est, vel_est = _beck_attitude_velocity(case)
+    # the assumptions that fail (not the labelling note): where one does, auto accepts no error estimate
+    tl = list(spinup.validity_warnings(case.t, case.inertia, case.torque_at_zero, case.omega0, informational=False))
+    # per part: T&L's spin-up assumptions hold up every part (the attitude is driven by the spin-up model's
+    # rates), Beck & Longuski's small angles only the attitude and the velocity
+    validity = {"omega": tl, "attitude": tl + list(warns), "velocity": tl + list(warns)}
     warns = list(spinup.validity_warnings(case.t, case.inertia, case.torque_at_zero, case.omega0)) + warns
     exact_parts: tuple[str, ...] = ()
     if method == "zero-order" and _is_axisymmetric(case):
@@ -360,7 +384,8 @@ def _spinup_trajectory(case: Case, method: str, solution: str, omega, bound, bou
         case_name=case.name,
         extra={"error_bound_kind": {"attitude": "estimate, not a proven bound"}
                | ({} if bound is None else {"omega": bound_kind})
-               | ({} if vel_est is None else {"velocity": "estimate, not a proven bound"})},
+               | ({} if vel_est is None else {"velocity": "estimate, not a proven bound"}),
+               "validity": validity},
     )
 
 
@@ -368,11 +393,27 @@ def _args(case: Case):
     return case.t, case.inertia, case.torque_at_zero, case.omega0
 
 
+def _capped_bound(bound, t, inertia, torque, omega0, omega):
+    """T&L Cor. 4.1's bound, capped by the trivial one that holds as well: |omega_exact - omega| <=
+    |omega_exact| + |omega| with |omega_exact| <= |H(t)| / I_min <= (|I omega0| + |M| t) / I_min (T&L Lemma
+    4.1). Cor. 4.1 grows like e^{L t} and passes it on long spin-ups (3e161 rad/s was written, and overflowed
+    the statistics); the smaller of two proven bounds is a proven bound."""
+    I = np.asarray(inertia, dtype=float)
+    h = np.linalg.norm(I * np.asarray(omega0, dtype=float), axis=-1)[..., None]
+    m = np.linalg.norm(np.asarray(torque, dtype=float), axis=-1)[..., None]
+    trivial = (h + m * np.asarray(t, dtype=float)) / I.min(axis=-1)[..., None] + np.linalg.norm(omega, axis=-1)
+    with np.errstate(invalid="ignore"):
+        return np.fmin(bound, trivial)
+
+
+#: How the capped Cor. 4.1 bound is described (error_bound_kind).
+_COR41 = "bound, Tsiotras & Longuski Cor. 4.1 (capped by |H0| + |M| t, their Lemma 4.1)"
+
+
 def _run_zero_order(case: Case) -> Trajectory:
     omega = spinup.zero_order(*_args(case))  # T&L Eq. 6 (= Beck & Longuski Eq. 9)
-    bound = spinup.zero_order_error_bound(*_args(case))  # T&L Cor. 4.1
-    return _spinup_trajectory(case, "zero-order", "tsiotras1996.zero_order+beck1994", omega, bound,
-                              "bound, Tsiotras & Longuski Cor. 4.1")
+    bound = _capped_bound(spinup.zero_order_error_bound(*_args(case)), *_args(case), omega)  # T&L Cor. 4.1
+    return _spinup_trajectory(case, "zero-order", "tsiotras1996.zero_order+beck1994", omega, bound, _COR41)
 
 
 def _run_first_order(case: Case) -> Trajectory:
@@ -407,13 +448,6 @@ def _batch_zero_order(case: Case, params: dict, estimate: bool = False) -> dict 
     errors = dict(out["errors"])
     for k in np.flatnonzero(~(np.abs(out["euler312"][:, 2]) < MAX_PHASE) & np.isfinite(out["euler312"][:, 2])):
         errors.setdefault(int(k), f"sample {k}: {phase_error(name='phi_z')}")
-    if "inertia" in params:  # the inertia rules of Case validation, per sample, vectorised
-        I = params["inertia"]
-        tri = np.stack([I[:, 1] + I[:, 2] - I[:, 0], I[:, 0] + I[:, 2] - I[:, 1], I[:, 0] + I[:, 1] - I[:, 2]], 1)
-        bad = np.any(I <= 0, axis=1) | np.any(tri < -1e-12 * I, axis=1)
-        for k in np.flatnonzero(bad):
-            errors.setdefault(int(k), f"sample {k}: body.inertia: must be positive and satisfy the triangle "
-                                       f"inequality (got {I[k].tolist()})")
     res = {"omega": out["omega"][:, None], "R_NB": R_NB[:, None], "errors": errors,
            "velocity": None if vel is None else vel[:, None]}
     if estimate:
@@ -427,9 +461,14 @@ def _batch_zero_order(case: Case, params: dict, estimate: bool = False) -> dict 
             if abs(I[k, 0] - I[k, 1]) <= MATCH_RTOL * max(I[k, 0], I[k, 1]):
                 w_err[k] = 0.0  # T&L Eq. 6 is exact for I1 = I2, as in _spinup_trajectory
             else:
-                w_err[k] = spinup.zero_order_error_bound(case.t, I[k], M[k], w0[k])[-1]  # T&L Cor. 4.1
+                w_err[k] = _capped_bound(spinup.zero_order_error_bound(case.t, I[k], M[k], w0[k]), case.t, I[k],
+                                         M[k], w0[k], out["omega"][k][None])[-1]  # T&L Cor. 4.1, capped
         res["error"] = {"omega": w_err, "attitude": out["attitude_error"]}
         res["error_kind"] = {"omega": "bound", "attitude": "estimate"}
+        # where an assumption fails (as extra["validity"] of a single solve), no estimate is accepted
+        tl = spinup.validity_mask(case.t[-1], I, M, w0)
+        small = tl | ~(out["max_small_angle"] <= thrusting.SMALL_ANGLE_THRESHOLD)
+        res["invalid"] = {"omega": tl, "attitude": small, "velocity": small}
         if vel is not None:
             res["error"]["velocity"] = out["velocity_error"]  # a norm: the same in N' and in N
             res["error_kind"]["velocity"] = "estimate"

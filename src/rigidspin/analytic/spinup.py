@@ -50,10 +50,13 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from rigidspin.special.eft import MAX_PHASE
 from rigidspin.special.expint import ei
 from rigidspin.special.fresnel import exp_i_pi_half_sq, fresnel_e, fresnel_tail
 
 from ._common import as_times
+
+_EPS = float(np.finfo(float).eps)
 
 __all__ = [
     "SpinupParameters",
@@ -65,6 +68,7 @@ __all__ = [
     "zero_order_error_bound",
     "first_order_error_estimate",
     "validity_warnings",
+    "validity_mask",
     "FRESNEL_E_MAX",
 ]
 
@@ -460,6 +464,16 @@ def _canonical(t1, p: SpinupParameters, name: str) -> _Canon:
             "there. Use zero_order (exact for the spin-up model through omega_3 = 0) or "
             "rigidspin.numerical.propagate."
         )
+    # The first-order terms carry absolute phases rho tau^2/2 (e^{i rho tau0^2}, Ei(rho tau0^2/2), Fresnel
+    # integrals at tau sqrt(rho/pi)), each rounded to ~eps of its size: past 2^52 rad (a weak M3 makes rho =
+    # k I3/M3 huge) not one digit of them is left (and rho^2 overflows near M3 ~ 1e-300)
+    with np.errstate(over="ignore"):
+        big = 0.5 * abs(p.rho) * max(p.tau0 * p.tau0, tau_end * tau_end)
+    if not big < MAX_PHASE:
+        raise ValueError(
+            f"{name}: the phase rho omega_3^2/2 of the first-order terms reaches {big:.3g} rad (rho = k I3/M3 = "
+            f"{p.rho:.3g}: M3 is weak for this spin), beyond 2^52 rad, where double precision keeps no digit of "
+            "it; use zero_order or rigidspin.numerical.propagate.")
     s3 = float(np.sign(p.tau0))
     neg = p.rho < 0
     return _Canon(
@@ -750,6 +764,9 @@ def first_order_error_estimate(
     db1 = abs(_terms(c2).b1 - T.b1)
     dtau = np.abs(c.tau - c.tau0)
     phi = c.rho * (db1 * dtau + abs(T.b2 * np.log(c.tau / c.tau0)) + abs(off))
+    # round-off of the absolute phases rho tau^2/2 the terms are built from (a few roundings of each; this term
+    # dominates where M3 is weak, rho huge)
+    phi = phi + 8 * _EPS * c.rho * np.maximum(c.tau, c.tau0) ** 2 / 2
     Om = np.abs(_chirp_solution(c.tau0 + T.b1, c.dtau, c.rho, c.F, c.Om,
                                 phase0=c.rho * off))
     e_tr = Om * np.minimum(2.0, phi) / min(p.sqrt_k1, p.sqrt_k2)
@@ -765,7 +782,7 @@ def first_order_error_estimate(
 
 
 def validity_warnings(
-    t: ArrayLike, inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike
+    t: ArrayLike, inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike, *, informational: bool = True
 ) -> list[str]:
     """The assumptions of T&L Sec. 2-3 checked on one case, as sentences.
 
@@ -782,6 +799,14 @@ def validity_warnings(
         Output times, s (only the span ``[0, max t]`` is used).
     inertia, torque, omega0 : array_like, shape (3,)
         kg m^2, N m, rad/s.
+
+    informational : bool
+        Also the advice that is no failed assumption: the axis-ordering note where it is
+        only a labelling (``I3`` largest but ``I1 < I2``: the formulas hold for either
+        labelling of the transverse axes), and the size of Eq. 7's neglected term for the
+        zero order (a term that the first order and the attitude estimate both account
+        for). Without it, every sentence is an assumption that fails, and ``auto`` accepts
+        no error *estimate* of a case that has one (:func:`validity_mask`, vectorised).
 
     Returns
     -------
@@ -800,7 +825,7 @@ def validity_warnings(
     M1, M2, M3 = M
     T = float(t1.max()) if t1.size else 0.0
     out: list[str] = []
-    if not (I3 > I1 >= I2):
+    if not (I3 > I1 >= I2) and (informational or p.sk < 0):
         out.append(
             f"T&L assume I3 > I1 >= I2 (spin about the axis of largest inertia); got "
             f"I = ({I1:g}, {I2:g}, {I3:g}) kg m^2"
@@ -857,7 +882,7 @@ def validity_warnings(
                         f"{tau_min:.4g} rad/s: the asymptotic Fresnel expansion (T&L Eq. 13) "
                         "behind the first-order terms is inaccurate."
                     )
-    if I1 != I2:
+    if I1 != I2 and informational:
         g0 = abs((I1 - I2) / I3 * w0[0] * w0[1])
         if g0 > 0.1 * abs(M3 / I3) and g0 > 0:
             out.append(
@@ -866,3 +891,33 @@ def validity_warnings(
                 f"{abs(M3 / I3):.3g} rad/s^2; the zero order degrades quickly (use the first-order method)."
             )
     return out
+
+
+def validity_mask(t_final: ArrayLike, inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike) -> NDArray[np.bool_]:
+    """True for each of K cases (rows of ``(K, 3)`` arrays, ``t_final`` (K,) or scalar) where
+    :func:`validity_warnings` with ``informational=False`` is not empty: an assumption of T&L fails,
+    so ``auto`` does not accept an error estimate there. Vectorised, for :func:`rigidspin.solve_batch`;
+    tested against :func:`validity_warnings` row by row."""
+    I = np.asarray(inertia, dtype=float).reshape(-1, 3)
+    K = I.shape[0]
+    M = np.broadcast_to(np.asarray(torque, dtype=float).reshape(-1, 3), (K, 3))
+    w0 = np.broadcast_to(np.asarray(omega0, dtype=float).reshape(-1, 3), (K, 3))
+    T = np.broadcast_to(np.asarray(t_final, dtype=float).reshape(-1), (K,))
+    I1, I2, I3 = I.T
+    M1, M2, M3 = M.T
+    w1, w2, w3 = w0.T
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        k1, k2 = (I3 - I2) / I1, (I3 - I1) / I2
+        bad = ~(I3 > I1) & (k1 < 0)  # the minor axis (the labelling note alone does not count)
+        bad |= M1**2 + M2**2 > M3**2
+        bad |= (I1 * w1) ** 2 + (I2 * w2) ** 2 > (I3 * w3) ** 2
+        bad |= (M3 == 0) | (w3 == 0) | (np.sign(M3) != np.sign(w3))
+        rho0 = np.where(w3 != 0, np.hypot(M1, M2) / (I3 * w3**2), np.inf)
+        bad |= np.isfinite(rho0) & (rho0 > 0.1)
+        tau_end = w3 + M3 / I3 * T
+        through = (M3 != 0) & (w3 != 0) & (np.sign(tau_end) != np.sign(w3))
+        bad |= through
+        rho = np.abs(np.sqrt(np.abs(k1 * k2)) * I3 / M3)
+        tau_min = np.minimum(np.abs(w3), np.abs(tau_end))
+        bad |= (M3 != 0) & ~through & (tau_min > 0) & (1.0 / (rho * tau_min**2) > 0.1)
+    return bad

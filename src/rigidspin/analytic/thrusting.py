@@ -54,6 +54,7 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from ..rotations import dcm_from_euler312, rotation_angle_between
 from ..special.chirp import _Fn, chirp_int_j0_array, j0_array, n_integral_array
 from ..special.fresnel import fresnel_e, fresnel_e_boersma
 from ._common import as_times
@@ -862,6 +863,7 @@ def velocity_error_estimate(
     mass: float,
     *,
     n_grid: int | None = None,
+    vz: str = "full",
 ) -> NDArray[np.float64]:
     """First-order estimate of the velocity error of the small-angle solution, m/s.
 
@@ -881,6 +883,11 @@ def velocity_error_estimate(
     do in the true error): ``delta v(t) = int_0^t [(R - A) f/m + delta phi_z e_z x R f/m] ds``;
     the result is ``|delta v(t)|``. The errors of ``phi_x, phi_y`` (third order) are left out.
 
+    With ``vz="eq85"`` the axial model is Eq. 85's ``dv_z/dt = f_z/m`` instead of the third row
+    of Eq. 48, so the axial rate of the error is ``(R f)_z - f_z`` (the coupling
+    ``-phi_y f_x + phi_x f_y`` that Eq. 85 drops is part of it): the estimate belongs to the
+    variant that was computed.
+
     Parameters
     ----------
     t : array_like, shape (N,)
@@ -893,6 +900,8 @@ def velocity_error_estimate(
         kg, > 0.
     n_grid : int, optional
         As in :func:`attitude_error_estimate`.
+    vz : {"full", "eq85"}
+        The axial-velocity variant whose error is estimated (as in :func:`velocity`).
 
     Returns
     -------
@@ -903,15 +912,15 @@ def velocity_error_estimate(
     tt, scalar = as_times(t)
     if np.any(tt < 0):
         raise ValueError("velocity_error_estimate needs times t >= 0")
-    m = _check_velocity_options("exact", "full", mass)
+    m = _check_velocity_options("exact", vz, mass)
     _params(inertia, torque, omega0)  # raises ValueError on bad input
     P, _bad, _msgs = _params_arr(inertia, torque, omega0)
     hi = np.array([float(tt.max()) if tt.size else 0.0])
     if n_grid is None and _grid_size(hi, P) > MAX_ESTIMATE_GRID:
         # as attitude_error_estimate: not computed where its grid would grow past the limit
         return _within_grid(tt, P, scalar,
-                            lambda ts: velocity_error_estimate(ts, inertia, torque, omega0, euler0, force, m))
-    g, dv, _drift = _vel_drift_arr(hi, P, inertia, torque, omega0, euler0, force, np.array([m]), n_grid)
+                            lambda ts: velocity_error_estimate(ts, inertia, torque, omega0, euler0, force, m, vz=vz))
+    g, dv, _drift, _c = _vel_drift_arr(hi, P, inertia, torque, omega0, euler0, force, np.array([m]), n_grid, vz=vz)
     est = np.linalg.norm(np.stack([np.interp(tt, g[0], dv[0, :, j]) for j in range(3)], axis=-1), axis=-1)
     return est[0] if scalar else est
 
@@ -996,8 +1005,9 @@ def _drift_arr(hi, P: _PArr, inertia, torque, omega0, euler0, n_grid=None, want_
     return (g, drift, c) if want_core else (g, drift)
 
 
-def _vel_drift_arr(hi, P: _PArr, inertia, torque, omega0, euler0, force, mass, n_grid=None):
-    """Grid (K, n) and the first-order velocity error (K, n, 3) on it (see :func:`velocity_error_estimate`)."""
+def _vel_drift_arr(hi, P: _PArr, inertia, torque, omega0, euler0, force, mass, n_grid=None, vz="full"):
+    """Grid (K, n) and the first-order velocity error (K, n, 3) on it (see :func:`velocity_error_estimate`);
+    ``vz`` the axial variant whose error it is (Eq. 84's linearised row, or Eq. 85's ``f_z/m``)."""
     from scipy.integrate import cumulative_simpson
 
     g, drift, c = _drift_arr(hi, P, inertia, torque, omega0, euler0, n_grid, want_core=True)
@@ -1014,13 +1024,14 @@ def _vel_drift_arr(hi, P: _PArr, inertia, torque, omega0, euler0, force, mass, n
     # A f with the linearised matrix of Eq. 48
     a0 = cz * fx - sz * fy + (py * cz + px * sz) * fz
     a1 = sz * fx + cz * fy + (py * sz - px * cz) * fz
-    a2 = -py * fx + px * fy + fz
+    # the axial row: Eq. 48's (kept by Eq. 84), or Eq. 85's f_z alone (its coupling terms dropped)
+    a2 = fz if vz == "eq85" else -py * fx + px * fy + fz
     # d(dv)/dt = (R(phi) - A(phi)) f + dphi_z e_z x (R(phi) f)   (first order; see velocity_error_estimate)
     rate = np.stack([r0 - a0 - drift * r1, r1 - a1 + drift * r0, b2 - a2], axis=-1)
     h = (g[:, 1:2] - g[:, :1])[..., None]
     hs = np.where(h > 0, h, 1.0)
     dv = np.where(h > 0, cumulative_simpson(rate, dx=1.0, axis=1, initial=0.0) * hs, 0.0)
-    return g, dv, drift
+    return g, dv, drift, c
 
 
 def _cumsimpson(fun, y, h):
@@ -1103,7 +1114,9 @@ def final_state_batch(
         ``omega`` (K, 3) rad/s (T&L Eq. 6 = Beck & Longuski Eq. 9),
         ``euler312`` (K, 3) rad, ``velocity`` (K, 3) m/s or None,
         ``attitude_error`` (K,) rad or None, ``velocity_error`` (K,) m/s or None
-        (with ``estimate`` and a force), ``errors`` dict[int, str].
+        (with ``estimate`` and a force), ``max_small_angle`` (K,) rad or None (with
+        ``estimate``: the largest ``|phi_x|, |phi_y|`` on the estimate's grid over
+        ``[0, t_final]``, as :func:`small_angle_warnings` tests), ``errors`` dict[int, str].
         A case that cannot be solved (``M_z = 0``, intermediate-axis spin,
         non-positive inertia or mass, non-finite input, ``t < 0``) gets NaN
         rows and its message in ``errors``; nothing is raised for it.
@@ -1142,6 +1155,7 @@ def final_state_batch(
     vel = np.full((K, 3), np.nan) if has_v else None
     att = np.full(K, np.nan) if estimate else None
     verr = np.full(K, np.nan) if estimate and has_v else None
+    phimax = np.full(K, np.nan) if estimate else None
     errors: dict[int, str] = {}
     for a in range(0, K, chunk):
         sl = slice(a, min(K, a + chunk))
@@ -1169,16 +1183,28 @@ def final_state_batch(
         if estimate:
             w0e = np.where(bad[:, None], (0.0, 0.0, 0.33), w0[sl])
             if has_v:
-                _g, dv, drift = _vel_drift_arr(tk[:, 0], P, Ik, Mk, w0e, e0k, fk, mk)
+                _g, dv, drift, cg = _vel_drift_arr(tk[:, 0], P, Ik, Mk, w0e, e0k, fk, mk, vz=vz)
                 verr[sl] = np.linalg.norm(dv[:, -1], axis=-1)
             else:
-                _g, drift = _drift_arr(tk[:, 0], P, Ik, Mk, w0e, e0k)
+                _g, drift, cg = _drift_arr(tk[:, 0], P, Ik, Mk, w0e, e0k, want_core=True)
             att[sl] = np.abs(drift[:, -1])
+            # the largest |phi_x|, |phi_y| over [0, t_final] on the estimate's grid (small_angle_warnings' test)
+            phimax[sl] = np.maximum(np.max(np.abs(cg.phi.real), axis=1), np.max(np.abs(cg.phi.imag), axis=1))
+            if fresnel != "exact":
+                # the estimate is that of the exact-Fresnel solution; Boersma's approximation (Eqs. 58-61) adds
+                # its own difference to it (triangle inequality), so the figure belongs to the variant computed
+                ce = _core_arr(tk, P, np.where(bad[:, None], 0.0, w0[sl]), e0k, "exact",
+                               *((fk, mk, v0k) if has_v else ()))
+                ang_ex = np.stack([ce.phi.real, ce.phi.imag, ce.phiz], axis=-1)[:, 0]
+                att[sl] += rotation_angle_between(dcm_from_euler312(ang[sl]), dcm_from_euler312(ang_ex))
+                if has_v:
+                    v_ex = _velocity_arr(ce, fk, mk, e0k, v0k, "exact", vz)[:, 0]
+                    verr[sl] += np.linalg.norm(vel[sl] - v_ex, axis=-1)
         for k, msg in msgs.items():
             errors[a + k] = msg
         idx = np.flatnonzero(bad) + a
-        for arr in (omega, ang, vel, att, verr):
+        for arr in (omega, ang, vel, att, verr, phimax):
             if arr is not None:
                 arr[idx] = np.nan
     return {"omega": omega, "euler312": ang, "velocity": vel, "attitude_error": att, "velocity_error": verr,
-            "errors": errors}
+            "max_small_angle": phimax, "errors": errors}

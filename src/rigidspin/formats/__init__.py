@@ -4,7 +4,7 @@ One place for outside formats, used by ``solve -o``, ``reference export`` and
 ``score``. Every reader returns a :class:`TrajectoryData` in rigidspin's
 conventions (``R_NB`` body to inertial, omega in body components, rad/s,
 times in s) after the checks of :func:`check_trajectory`: a missing column,
-a missing unit, NaN, non-increasing or duplicate times, a non-unit
+a missing unit, NaN, decreasing times, a repeated time with another state, a non-unit
 quaternion or a non-orthonormal matrix is refused with a
 :class:`~rigidspin.case.CaseError` that names the column and the row.
 

@@ -132,11 +132,19 @@ def check_trajectory(t, attitude, omega, *, kind: str, names: dict[str, list[str
         raise CaseError(f"{pre}{_where(k, rows)}, column {tn[0]!r}: t = {float(t[k])!r} s is before the initial state "
                         "at t = 0")
     dt = np.diff(t)
-    if np.any(dt <= 0):
-        k = int(np.flatnonzero(dt <= 0)[0]) + 1
-        what = "duplicate time" if dt[k - 1] == 0 else "times go backwards"
-        raise CaseError(f"{pre}{_where(k, rows)}, column {tn[0]!r}: t = {float(t[k])!r} s is not after the "
-                        f"previous row's t = {float(t[k - 1])!r} s ({what}; times must increase strictly)")
+    if np.any(dt < 0):
+        k = int(np.flatnonzero(dt < 0)[0]) + 1
+        raise CaseError(f"{pre}{_where(k, rows)}, column {tn[0]!r}: t = {float(t[k])!r} s is before the "
+                        f"previous row's t = {float(t[k - 1])!r} s (times go backwards; they must not decrease)")
+    # a repeated output time is valid (cases allow it), but it must repeat the same state
+    for k in np.flatnonzero(dt == 0) + 1:
+        same = np.max(np.abs(flat[k] - flat[k - 1])) <= 1e-12
+        if omega is not None:
+            scale = max(float(np.max(np.abs(omega[k - 1]))), 1e-300)
+            same = same and float(np.max(np.abs(omega[k] - omega[k - 1]))) <= 1e-12 * scale
+        if not same:
+            raise CaseError(f"{pre}{_where(int(k), rows)}, column {tn[0]!r}: t = {float(t[k])!r} s repeats the "
+                            "previous row's time with a different state (a repeated time must repeat its state)")
     q = None
     if kind == "quaternion":
         q = att

@@ -134,11 +134,18 @@ def aem_text(t, R_NB, omega, meta: dict[str, Any] | None = None, *, object_name:
     from .. import __version__
 
     t = np.asarray(t, dtype=float)
-    q = continuous_quaternions(np.asarray(R_NB, dtype=float))
-    w = np.asarray(omega, dtype=float) * _DEG
+    R_NB, omega = np.asarray(R_NB, dtype=float), np.asarray(omega, dtype=float)
+    # AEM data lines are in increasing time: a repeated output time (valid in a case) is written once
+    keep = np.concatenate([[True], np.diff(t) != 0]) if t.size else np.zeros(0, bool)
+    dropped = int(t.size - keep.sum())
+    t, R_NB, omega = t[keep], R_NB[keep], omega[keep]
+    q = continuous_quaternions(R_NB)
+    w = omega * _DEG
     ep = _epochs(t, epoch)
     now = _dt.datetime.now(_dt.UTC).strftime("%Y-%m-%dT%H:%M:%S")
     lines = ["CCSDS_AEM_VERS = 2.0", f"COMMENT rigidspin_epoch: {epoch} (t = 0 s, TIME_SYSTEM TAI)"]
+    if dropped:
+        lines.append(f"COMMENT {dropped} repeated output time(s) written once (AEM epochs increase strictly)")
     lines.append("COMMENT quaternion Q1 Q2 Q3 QC (scalar last) rotates REF_FRAME_A (inertial N) to REF_FRAME_B "
                  "(body); it equals the Hamilton quaternion of R_NB (body to inertial)")
     lines += meta_lines(meta or {}, "COMMENT ")

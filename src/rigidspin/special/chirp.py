@@ -97,6 +97,9 @@ __all__ = [
 
 _PANEL_NODES = 16
 _MAX_BLOCK = 2_000_000  # complex values per vectorised block
+#: The most nodes one call of the growing composite quadrature (:func:`_s_quadrature`) may take, summed over its
+#: points (about 5 s at 0.3 us a node); past it the evaluation is refused with a ValueError naming the cost.
+MAX_QUADRATURE_NODES = 2**24
 
 
 @lru_cache(maxsize=64)
@@ -314,19 +317,33 @@ def _s_quadrature(x: NDArray, rate: float, integrand) -> NDArray[np.complex128]:
     """
     x = np.asarray(x, dtype=float)
     flat = x.ravel()
-    out = np.empty(flat.shape, dtype=complex)
-    need = np.ceil(abs(rate) * flat * flat / (4.0 * np.pi)).astype(np.int64) + 1
+    out = np.zeros(flat.shape, dtype=complex)
+    with np.errstate(over="ignore", invalid="ignore"):
+        need_f = np.ceil(abs(rate) * flat * flat / (4.0 * np.pi)) + 1.0
+    # the work grows like |rate| x^2: bounded before anything is allocated (memory is bounded by the blocks)
+    nodes_total = float(np.sum(need_f)) * _PANEL_NODES
+    if not nodes_total <= MAX_QUADRATURE_NODES:
+        raise ValueError(
+            f"the composite quadrature of a chirp integral (Beck & Longuski Eqs. 40, 80-84 near the pole of "
+            f"1/(mu - rho s^2)) would need {nodes_total:.3g} nodes here (its cost grows like |rho| x^2, about "
+            f"0.3 us a node: ~{nodes_total * 3.3e-7:.3g} s), more than the bound of {MAX_QUADRATURE_NODES:.3g}; "
+            "refused rather than run unbounded: method 'numerical' integrates this case")
+    need = need_f.astype(np.int64)
     # bucket the panel counts to powers of two for vectorisation
     buckets = 2 ** np.ceil(np.log2(need)).astype(np.int64)
     nodes, weights = _gl01(_PANEL_NODES)
+    # panels per chunk: one chunk of every bucket's panels fits a block (memory bounded for any panel count)
+    per_chunk = max(1, _MAX_BLOCK // _PANEL_NODES)
     for P in np.unique(buckets):
         idx = np.flatnonzero(buckets == P)
-        s = ((np.arange(P)[:, None] + nodes[None, :]) / P).ravel()
-        w = np.tile(weights, int(P)) / P
-        for sl in _blocks(idx.size, s.size):
-            ii = idx[sl]
-            vals = integrand(s[None, :], flat[ii, None])
-            out[ii] = vals @ w
+        for p0 in range(0, int(P), per_chunk):
+            p1 = min(int(P), p0 + per_chunk)
+            s = ((np.arange(p0, p1)[:, None] + nodes[None, :]) / P).ravel()
+            w = np.tile(weights, p1 - p0) / P
+            for sl in _blocks(idx.size, s.size):
+                ii = idx[sl]
+                vals = integrand(s[None, :], flat[ii, None])
+                out[ii] += vals @ w
     return out.reshape(x.shape)
 
 

@@ -10,6 +10,8 @@ arrays or floats); no FMA assumed.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 __all__ = [
@@ -114,10 +116,13 @@ MAX_PHASE = 2.0**52
 def phase_error(value: float | None = None, name: str | None = None) -> str:
     """The message refusing a phase of :data:`MAX_PHASE` or more (``value`` in rad, ``name`` e.g. phi_z)."""
     what = "phase angle" + (f" {name}" if name else "")
+    if value is not None and not math.isfinite(value):  # the phase itself overflowed on its way
+        return (f"time (the last output time): the {what} overflows double precision (it passes 1e308 rad): t "
+                "is far too large, or the inertia far too small, for the attitude to be resolved")
     size = "" if value is None else f" = {value:.3g} rad" if name else f" {value:.3g} rad"
     limit = "2**52 rad" if value is None else f"2**52 = {MAX_PHASE:.3g} rad"
-    return (f"time.stop: {what}{size} exceeds {limit}: t is too large for the attitude to be resolved in "
-            "double precision (one rounding step of t turns the body by about a radian there)")
+    return (f"time (the last output time): {what}{size} exceeds {limit}: t is too large for the attitude to be "
+            "resolved in double precision (one rounding step of t turns the body by about a radian there)")
 
 
 def reduce_2pi(hi, lo):

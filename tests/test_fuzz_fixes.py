@@ -1,0 +1,166 @@
+"""Issue 22: the cases an independent fuzz of valid inputs broke, one test each (each failed before its fix).
+
+References are DOP853 of the full equations (``method="numerical"``, its own two-tolerance error estimate far
+below the tolerances asserted) and, for the sphere, the closed-form angle in 40-digit mpmath.
+"""
+
+from __future__ import annotations
+
+import time
+
+import mpmath
+import numpy as np
+import pytest
+
+import rigidspin
+from rigidspin.analytic import spinup
+from rigidspin.case import Case
+from rigidspin.rotations import rot_y, rotation_angle_between
+from rigidspin.solve import ESTIMATE_SAFETY, assess
+
+
+def _eq85_case(**kw) -> Case:
+    # the issue's minimal case: axial velocity by Eq. 85, whose own error the Eq. 84 estimate never counted
+    base = dict(inertia=[0.115, 0.115, 0.14], mass=28.0, torque_body=[1e-7, -8e-7, 1e-3],
+                force_body=[-1.0, -2.4, -0.6], omega0=[1e-5, 0.0, 2.9], t=[0.0, 15.0, 52.4], rtol=1e-7,
+                axial_velocity="eq85")
+    return Case(**{**base, **kw})
+
+
+@pytest.mark.parametrize("fresnel", ["exact", "boersma"])
+@pytest.mark.parametrize("vz", ["full", "eq85"])
+def test_velocity_estimate_belongs_to_the_variant(vz, fresnel):
+    c = _eq85_case(axial_velocity=vz, fresnel=fresnel)
+    tr = rigidspin.solve(c, "zero-order")
+    ref = rigidspin.solve(c, "numerical")
+    true = tr.difference(ref).velocity  # m/s
+    est = tr.error_bound["velocity"]
+    # the estimate times auto's safety factor covers the true error at every output time
+    assert np.all(true <= ESTIMATE_SAFETY["velocity"] * est + 1e-12)
+    if vz == "eq85":  # Eq. 85's own error (7.5e-6 m/s here) is in the estimate, within a factor 2 of the truth
+        assert 0.5 < est[-1] / true[-1] < 2.0 and true[-1] > 1e-6
+    # the batch's final-state estimate is the same figure
+    b = rigidspin.solve_batch(c, "zero-order", t=c.t[-1:], inertia=np.array([c.inertia]), estimate=True)
+    vmax = float(np.linalg.norm(b.velocity[0, -1]))
+    assert b.error_figures["velocity"][0] * vmax == pytest.approx(est[-1], rel=1e-3)
+    # auto accepts only where the true error meets rtol
+    a = rigidspin.solve(c)
+    if a.method != "numerical":
+        assert float(np.max(a.difference(ref).velocity)) <= c.rtol * float(np.max(np.linalg.norm(a.velocity, axis=1)))
+
+
+def test_boersma_estimate_counts_its_own_approximation():
+    # Galileo with Boersma's Fresnel approximation: the estimate is at least the exact-vs-Boersma difference
+    c = rigidspin.example("galileo-spinup").replace(fresnel="boersma")
+    tb = rigidspin.solve(c, "zero-order")
+    te = rigidspin.solve(c.replace(fresnel="exact"), "zero-order")
+    gap = rotation_angle_between(tb.R_NB, te.R_NB)
+    assert np.all(tb.error_bound["attitude"] >= gap)
+    assert np.all(tb.error_bound["velocity"] >= np.linalg.norm(tb.velocity - te.velocity, axis=1))
+
+
+def test_deep_spin_down_is_not_accepted_on_an_estimate():
+    c = Case(inertia=[46.38920023480301, 36.59634319493583, 48.63912745560679], mass=20.932037339440566,
+             torque_body=[-1.0319220489059655e-05, -7.74705121488141e-06, 0.018755182571106845],
+             force_body=[0.0030872462564244586, -0.010966678845617113, 0.007834593669783526],
+             omega0=[1.4655394011877946e-08, -8.292184096528758e-08, -0.024947115189097015],
+             t=[0.0, 64.59050261323156], rtol=7.373520136826046e-05)
+    first = rigidspin.solve(c, "first-order")
+    ref = rigidspin.solve(c, "numerical")
+    assert first.extra["validity"]  # the spin-down and asymptotic-expansion warnings
+    rel = float(np.max(first.difference(ref).omega)) / float(np.max(np.linalg.norm(ref.omega, axis=1)))
+    assert rel > 10 * c.rtol  # the case really is outside rtol for the first order (1.5e-3 relative)
+    ok, why = assess(first, c.rtol)
+    assert not ok and "assumptions fail" in why
+    a = rigidspin.solve(c)
+    err = a.difference(ref)
+    assert float(np.max(err.omega)) <= c.rtol * float(np.max(np.linalg.norm(a.omega, axis=1)))
+
+
+def test_validity_mask_matches_the_warnings():
+    # half spin-ups that meet T&L's assumptions (small transverse torque and rates, spin along M3), half
+    # with each scale drawn over decades, so that every condition both holds and fails somewhere
+    rng = np.random.default_rng(22)
+    K = 600
+    I = rng.uniform(1.0, 10.0, (K, 3))
+    I[:, 2] = I[:, :2].max(axis=1) * rng.uniform(0.3, 2.0, K)
+    M = rng.normal(size=(K, 3)) * 10.0 ** rng.uniform(-6, 0, (K, 3))
+    w0 = rng.normal(size=(K, 3)) * 10.0 ** rng.uniform(-6, 0, (K, 3))
+    nice = np.arange(K) < K // 2
+    M[nice, 2] = np.abs(M[nice, 2]) + 1e-2
+    w0[nice, 2] = np.abs(w0[nice, 2]) + 1.0
+    T = 10.0 ** rng.uniform(-1, 3, K)
+    mask = spinup.validity_mask(T, I, M, w0)
+    checked = 0
+    for k in range(K):
+        try:
+            w = spinup.validity_warnings([0.0, T[k]], I[k], M[k], w0[k], informational=False)
+        except ValueError:  # no formula (intermediate axis): nothing to compare
+            continue
+        checked += 1
+        assert bool(w) == bool(mask[k]), (k, w)
+    assert checked > 300 and 30 < mask.sum() < K - 30
+
+
+def test_euler_poinsot_batch_holds_samples_to_the_triangle_rule():
+    c = Case(inertia=[1.0, 0.9995, 1e-3], omega0=[0.3, -0.2, 5.0], t=[0.0, 10.0])
+    rng = np.random.default_rng(1)
+    I = c.inertia + rng.normal(size=(200, 3)) * [0.01, 0.01, 0.0]
+    b = rigidspin.solve_batch(c, t=[10.0], inertia=I)
+    broken = np.array([any(I[k, i] + I[k, j] < I[k, m] * (1 - 1e-12)
+                           for i, j, m in ((1, 2, 0), (0, 2, 1), (0, 1, 2))) for k in range(200)])
+    assert broken.sum() > 150
+    assert np.array_equal(~b.ok, broken)
+    assert all("triangle inequality" in b.errors[k] for k in np.flatnonzero(broken))
+    assert np.all(np.isnan(b.omega[broken]))
+
+
+@pytest.mark.parametrize("engine_batch", [False, True])
+def test_sphere_moment_is_not_a_rounded_mean(engine_batch):
+    I, M, T = 695.950596918484, -1.492216368445973e-07, 1e8
+    assert (I + I + I) / 3 != I  # the value the fuzz found: the mean is 1 ulp off
+    c = Case(inertia=[I, I, I], torque_body=[0.0, M, 0.0], omega0=[0.0, 0.0, 0.0], t=[0.0, T])
+    mpmath.mp.dps = 40
+    angle = mpmath.mpf(M) * mpmath.mpf(T) ** 2 / (2 * mpmath.mpf(I))  # rotation about body y, from rest
+    R = rot_y(float(mpmath.fmod(angle, 2 * mpmath.pi)))
+    if engine_batch:
+        R_got = rigidspin.solve_batch(c, t=[T], inertia=np.array([[I, I, I]] * 2)).R_NB[0, -1]
+    else:
+        R_got = rigidspin.solve(c).R_NB[-1]
+    # the stated <= 2e-15 relative of the angle (1.75e-10 rad before the fix)
+    assert float(rotation_angle_between(R_got, R)) <= 2e-15 * float(abs(angle)) + 1e-15
+
+
+MEMORY_CASES = {
+    "zero order, 32 GiB": dict(
+        inertia=[8520563.4544271, 4449306.231362749, 12969869.67281998],
+        torque_body=[-4255.991118651316, 3638.903229922119, 34827.49424773525],
+        omega0=[0.017194641670973208, 0.07974416396304335, 2241.2723340446955], t=[0.0, 5.237382994294214e-05]),
+    "weak axial torque, 19 GB RSS": dict(
+        inertia=[33.9394139138881, 38.58937155233594, 72.52878539369526], mass=57.44398912975671,
+        torque_body=[-1.2327038728911951e-09, 4.36257347002209e-09, 1.2044150830912954e-12],
+        force_body=[-0.024274515622717045, -0.003578017486979914, 0.012170813901086097],
+        omega0=[-1.9734025540056376e-06, 3.613712645875283e-07, 0.001532393379460385],
+        t=[0.0, 106647.35700181626], rtol=3.577225684644489e-08),
+}
+
+
+@pytest.mark.parametrize("name", list(MEMORY_CASES))
+def test_unbounded_quadrature_is_refused_not_allocated(name):
+    c = Case(**MEMORY_CASES[name])
+    t0 = time.perf_counter()
+    with pytest.raises(ValueError, match="quadrature of a chirp integral .* nodes"):
+        rigidspin.solve(c, "zero-order")
+    assert time.perf_counter() - t0 < 30  # refused up front (it allocated 2-32 GiB before)
+    # auto goes on to a method that holds
+    a = rigidspin.solve(c)
+    assert a.method in ("numerical", "first-order")
+
+
+def test_weak_torque_refused_not_overflowed():
+    c = Case(inertia=[2.0, 3.0, 4.0], torque_body=[1e-300, 0.0, 1e-300], omega0=[0.1, 0.2, 1.0], t=[0, 1, 5])
+    with pytest.raises(ValueError, match=r"phase rho omega_3\^2/2 .* beyond 2\^52"):
+        rigidspin.solve(c, "first-order")
+    a = rigidspin.solve(c)  # auto: no OverflowError
+    ref = rigidspin.solve(c, "numerical")
+    assert float(np.max(a.difference(ref).attitude)) < 1e-8
