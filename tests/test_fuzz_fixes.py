@@ -164,3 +164,119 @@ def test_weak_torque_refused_not_overflowed():
     a = rigidspin.solve(c)  # auto: no OverflowError
     ref = rigidspin.solve(c, "numerical")
     assert float(np.max(a.difference(ref).attitude)) < 1e-8
+
+
+# --------------------------------------------------------------------------
+# first-user items of issue 22
+# --------------------------------------------------------------------------
+
+def test_npz_carries_every_part_the_result_has(tmp_path):
+    import json
+
+    c = rigidspin.example("galileo-spinup")
+    tr = rigidspin.solve(c, "zero-order")
+    p = tmp_path / "g.npz"
+    rigidspin.formats.write_trajectory(p, tr)
+    with np.load(p) as z:
+        meta = json.loads(str(z["meta"]))
+        assert np.array_equal(z["velocity"], tr.velocity) and np.array_equal(z["euler312"], tr.euler312)
+        for part, b in tr.error_bound.items():
+            assert np.array_equal(z[f"error_bound_{part}"], b)
+            assert meta["units"][f"error_bound_{part}"] == {"omega": "rad/s", "attitude": "rad",
+                                                            "velocity": "m/s"}[part]
+    assert meta["units"]["velocity"] == "m/s" and meta["warnings"] == list(tr.warnings)
+    assert rigidspin.formats.read_trajectory(p).t.size == tr.t.size  # still read back
+
+
+def test_table_file_has_every_row_and_the_terminal_says_it_is_sampled(tmp_path, capsys):
+    from rigidspin.cli import main
+
+    c = tmp_path / "c.toml"
+    c.write_text("[body]\ninertia = [2, 2, 3]\n[initial]\nomega = [0.1, 0.2, 1.0]\n"
+                 "[time]\nstart = 0.0\nstop = 60.0\nnum = 601\n")
+    assert main(["solve", str(c), "-o", str(tmp_path / "t.txt")]) == 0
+    rows = [ln for ln in (tmp_path / "t.txt").read_text().splitlines() if ln[:10].strip().replace(".", "").isdigit()]
+    assert len(rows) == 601
+    capsys.readouterr()
+    assert main(["solve", str(c)]) == 0
+    assert "(sampled: 12 of 601 output times" in capsys.readouterr().out
+
+
+def test_summarize_refuses_a_solve_csv_clearly(tmp_path, capsys):
+    from rigidspin.cli import main
+
+    p = tmp_path / "s.csv"
+    assert main(["solve", "romano-theorem2", "-o", str(p)]) == 0
+    capsys.readouterr()
+    assert main(["summarize", str(p)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "not a table written by rigidspin disperse" in err[0]
+
+
+def test_disperse_table_takes_the_final_state_path_and_err_columns_follow_one_rule(tmp_path, capsys):
+    from rigidspin.batch import solve_dispersion
+    from rigidspin.cli import main
+
+    d = tmp_path / "d.toml"
+    d.write_text("samples = 40\nseed = 5\n[vary]\ninertia = { sigma = [30.0, 27.0, 42.0] }\n")
+    out = tmp_path / "mc.csv"
+    assert main(["disperse", "galileo-spinup", "--dispersion", str(d), "-o", str(out), "--quiet"]) == 0
+    assert "table of final states" in capsys.readouterr().err
+    case = rigidspin.example("galileo-spinup")
+    spec = {"inertia": {"sigma": [30.0, 27.0, 42.0]}}
+    grid = solve_dispersion(case, spec, 40, 5, "zero-order")
+    final = solve_dispersion(case, spec, 40, 5, "zero-order", t=case.t[-1:])
+    # a named method: not computed (NaN) on both paths; asked for, computed on both
+    for b in (grid, final):
+        assert all(np.all(np.isnan(v)) for v in b.error_figures.values())
+    est = solve_dispersion(case, spec, 40, 5, "zero-order", t=case.t[-1:], estimate=True)
+    assert all(np.all(np.isfinite(v)) for v in est.error_figures.values())
+    # the table's final states are the grid's last rows
+    assert np.allclose(final.omega[:, -1], grid.omega[:, -1], rtol=1e-13, atol=1e-15)
+
+
+def test_zero_order_bound_is_capped_by_the_momentum_bound_and_statistics_do_not_overflow():
+    # the Tsiotras & Longuski example over a long span: Cor. 4.1 grows like e^{L t} (3e161 rad/s was written)
+    c = rigidspin.example("tsiotras-longuski")
+    c = c.replace(t=np.linspace(0.0, 2000.0, 5))
+    tr = rigidspin.solve(c, "zero-order")
+    b = tr.error_bound["omega"]
+    H = np.linalg.norm(c.inertia * c.omega0) + np.linalg.norm(c.torque_body) * c.t
+    assert np.all(b <= H / c.inertia.min() + np.linalg.norm(tr.omega, axis=1) + 1e-12)
+    ref = rigidspin.solve(c, "numerical")
+    assert np.all(tr.difference(ref).omega <= b + 1e-15)  # still a bound (1e-15 rad/s: round-off at t = 0)
+    from rigidspin._cli_batch import summary_text
+
+    cols = {"sample": np.arange(3), "ok": np.ones(3, bool), "err_omega": np.array([1e300, 1.7e308, 1e-3])}
+    text = summary_text(cols, {"err_omega": "relative"}, by="err_omega", worst=1)
+    row = next(ln for ln in text.splitlines() if ln.startswith("err_omega")).split()
+    assert row[2] == "5.6667e+307" and float(row[3]) == pytest.approx(9.815e307, rel=1e-3)  # mean, std: finite
+
+
+def test_examples_ship_a_dispersion_file(capsys):
+    from rigidspin.cli import main
+    from rigidspin.examples import dispersion_names, example_text
+
+    assert "galileo-spinup.dispersion" in dispersion_names()
+    assert "galileo-spinup.dispersion" not in rigidspin.example_names()
+    assert main(["examples"]) == 0 and "galileo-spinup.dispersion" in capsys.readouterr().out
+    import tomllib
+
+    spec = tomllib.loads(example_text("galileo-spinup.dispersion"))
+    assert spec["samples"] >= 1 and set(spec["vary"]) == {"inertia", "torque"}
+
+
+def test_samples_default_is_said(tmp_path, capsys):
+    from rigidspin.cli import main
+
+    d = tmp_path / "d.toml"
+    d.write_text("seed = 1\n[vary]\nmass = { sigma = 1.0 }\n")
+    assert main(["disperse", "galileo-spinup", "--dispersion", str(d), "-o", str(tmp_path / "o.csv"),
+                 "--quiet"]) == 0
+    assert "gives no samples: 1000 (the default" in capsys.readouterr().err
+
+
+def test_horizon_refusal_names_the_times_not_time_stop():
+    c = Case(inertia=[2.0, 3.0, 4.0], omega0=[0.1, 0.2, 1.0], t=[0.0, 1e300])
+    with pytest.raises(rigidspin.CaseError, match=r"^time \(the last output time\)"):
+        rigidspin.solve(c)

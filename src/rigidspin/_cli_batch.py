@@ -32,8 +32,13 @@ _OUT = (".npz", ".csv", ".parquet")
 def _read_spec(path: str) -> dict:
     import tomllib
 
+    from .examples import dispersion_names, example_text
+
     try:
-        spec = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+        if not Path(path).exists() and path in dispersion_names():  # a shipped dispersion file, by name
+            spec = tomllib.loads(example_text(path))
+        else:
+            spec = tomllib.loads(Path(path).read_text(encoding="utf-8"))
     except OSError as exc:
         raise CaseError(f"--dispersion {path}: cannot read ({exc.strerror or exc})") from None
     except tomllib.TOMLDecodeError as exc:
@@ -44,6 +49,10 @@ def _read_spec(path: str) -> dict:
     if "vary" not in spec:
         raise CaseError("dispersion.vary: is required (a table of fields to disperse)")
     return spec
+
+
+#: Samples of a dispersion file that does not say (CASES.md, "Dispersion file").
+DEFAULT_SAMPLES = 1000
 
 
 def _cmd_disperse(a: argparse.Namespace) -> int:
@@ -65,7 +74,10 @@ def _cmd_disperse(a: argparse.Namespace) -> int:
             raise CaseError(f"-o {out}: .parquet needs pyarrow (pip install 'rigidspin[tables]')") from None
     if a.workers is not None and a.scheduler is not None:
         raise CaseError("--workers: give --workers or --scheduler, not both")
-    samples = spec.get("samples", 1000)
+    samples = spec.get("samples", DEFAULT_SAMPLES)
+    if "samples" not in spec:
+        print(f"rigidspin: note: the dispersion file gives no samples: {DEFAULT_SAMPLES} (the default; "
+              "samples = N before [vary] sets it)", file=sys.stderr)
     seed = spec.get("seed")
     B._check_counts(samples, seed)
     B._rules(case, spec["vary"])  # refuse bad fields before any executor starts
@@ -83,10 +95,19 @@ def _cmd_disperse(a: argparse.Namespace) -> int:
         client, executor = dask_executor(a.scheduler)
     elif a.workers is not None and a.workers != 1:
         executor = local_executor(a.workers)
+    final = a.final
+    if not final and out.suffix.lower() in (".csv", ".parquet") and case.t.size > 1:
+        # a table holds one row per sample, at the final output time: the grid before it would be solved for
+        # nothing (70x the cost on the Galileo case), so the final states are what is solved
+        final = True
+        print(f"rigidspin: note: -o {out.suffix.lower()} is a table of final states (t = {case.t[-1]:g} s): solving "
+              "the final state of each sample only, as --final does (-o .npz keeps every output time)",
+              file=sys.stderr)
     progress = Progress(samples, quiet=a.quiet)
     try:
-        res = B.solve_dispersion(case, spec["vary"], samples, seed, a.method, t=case.t[-1:] if a.final else None,
-                                 executor=executor, block=a.block, out_dir=a.blocks_dir, progress=progress)
+        res = B.solve_dispersion(case, spec["vary"], samples, seed, a.method, t=case.t[-1:] if final else None,
+                                 executor=executor, block=a.block, out_dir=a.blocks_dir, progress=progress,
+                                 estimate=True if a.estimate else None)
     finally:
         progress.close()
         if executor is not None:
@@ -122,6 +143,16 @@ def _cmd_disperse(a: argparse.Namespace) -> int:
 # summarize
 # --------------------------------------------------------------------------
 
+def _check_disperse_table(p: Path, names) -> None:
+    """Refuse a file that is not a ``disperse`` table (a ``solve`` result has no sample / ok columns)."""
+    if "sample" in names and "ok" in names:
+        return
+    hint = (" (it looks like a trajectory from rigidspin solve: summarize reads the output of rigidspin disperse)"
+            if names and (names[0].startswith("#") or names[0] == "t") else "")
+    raise CaseError(f"OUT {p}: not a table written by rigidspin disperse: it has no 'sample' and 'ok' columns"
+                    + hint)
+
+
 def read_table(path: str | Path) -> tuple[dict[str, np.ndarray], dict[str, str]]:
     """The per-sample table written by ``disperse -o`` (.csv, .parquet or .npz): columns and their units."""
     p = Path(path)
@@ -141,6 +172,10 @@ def read_table(path: str | Path) -> tuple[dict[str, np.ndarray], dict[str, str]]
             n, u = (m.group(1), m.group(2)) if m else (h, "-")
             names.append(n)
             units[n] = u
+        _check_disperse_table(p, names)
+        if any(len(r) != len(names) for r in rows[1:]):
+            k = next(i for i, r in enumerate(rows[1:], 2) if len(r) != len(names))
+            raise CaseError(f"OUT {p}: line {k} has {len(rows[k - 1])} values, the header {len(names)}")
         body = list(zip(*rows[1:], strict=True)) if len(rows) > 1 else [() for _ in names]
         cols = {}
         for n, vals in zip(names, body, strict=True):
@@ -158,6 +193,7 @@ def read_table(path: str | Path) -> tuple[dict[str, np.ndarray], dict[str, str]]
         except ImportError:
             raise CaseError(f"OUT {p}: .parquet needs pyarrow (pip install 'rigidspin[tables]')") from None
         tab = pq.read_table(p)
+        _check_disperse_table(p, tab.column_names)
         cols = {n: tab.column(n).to_numpy(zero_copy_only=False) for n in tab.column_names}
         units = {f.name: (f.metadata or {}).get(b"unit", b"-").decode() for f in tab.schema}
         return cols, units
@@ -333,7 +369,11 @@ def register(subparsers) -> None:
     m.add_argument("--method", choices=METHODS, default=None,
                    help=f"method: {', '.join(METHODS)} (default: the case file's [solve] method); auto is decided "
                         "on the nominal case and each sample is checked against rtol")
-    m.add_argument("--final", action="store_true", help="only the final state of each sample")
+    m.add_argument("--final", action="store_true", help="only the final state of each sample (what a .csv or "
+                   ".parquet table holds: there it is the default)")
+    m.add_argument("--estimate", action="store_true",
+                   help="with a named --method, also compute each sample's error figures (err_* columns; auto "
+                        "always computes them, it needs them to accept a sample)")
     m.add_argument("-o", "--output", required=True, metavar="OUT.npz|OUT.csv|OUT.parquet",
                    help=".npz: every array; .csv / .parquet: one row per sample (inputs, final state, derived "
                         "quantities, error figures, message)")

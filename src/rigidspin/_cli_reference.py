@@ -68,6 +68,25 @@ def _cmd_score(a: argparse.Namespace) -> int:
     return 0
 
 
+#: What ``score`` reads, for ``rigidspin score --help`` (the readers' own messages name any missing piece).
+SCORE_FORMATS = """\
+what RESULT must hold (times in s from the initial state at t = 0; times may repeat only with the same state):
+  .csv   a header row of column names with units in brackets, then one row per time: t [s]; the attitude
+         as a quaternion qx qy qz qw (or CCSDS q1 q2 q3 qc; any order, the names say which is the scalar)
+         or as the matrix r11 ... r33 (R_NB, body to inertial; a comment line "# attitude: inertial_to_body"
+         says R_BN); optionally omega1 omega2 omega3 (or wx wy wz) [rad/s | deg/s | rpm], body components.
+         Other lines starting with # are comments. rigidspin solve -o x.csv writes one.
+  .npz   arrays t, quaternion (N, 4, scalar last) or R_NB (N, 3, 3), optionally omega (N, 3), and meta:
+         a JSON string with units = {"t": "s", "omega": "rad/s"} (deg/s, rpm accepted).
+  .aem   CCSDS ADM Attitude Ephemeris Message 504.0-B-2, KVN, ATTITUDE_TYPE QUATERNION or QUATERNION/ANGVEL,
+         one of REF_FRAME_A / REF_FRAME_B a spacecraft body frame, ATTITUDE_DIR A2B or B2A; epochs as ISO
+         times from --epoch.
+  .json  the output of rigidspin solve -o x.json.
+A quaternion's norm may be off 1 by at most --quaternion-tol (default 1e-6); raise it to score an
+integrator whose quaternion drifts (the drift is then part of the attitude error it is scored on).
+"""
+
+
 def register(subparsers) -> None:
     """Add ``reference`` (``list``, ``show``, ``export``) and ``score`` to ``subparsers``."""
     r = subparsers.add_parser("reference", help="the reference suite: list, show or export exact trajectories")
@@ -84,7 +103,10 @@ def register(subparsers) -> None:
                     help="output format (default: from the extension)")
     ex.set_defaults(func=_cmd_export)
 
-    s = subparsers.add_parser("score", help="score a trajectory file against an exact reference")
+    s = subparsers.add_parser(
+        "score", help="score a trajectory file against an exact reference",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog=SCORE_FORMATS)
     s.add_argument("result", help="RESULT.csv, .npz, .aem or rigidspin .json")
     s.add_argument("--reference", metavar="ID", help="suite id (rigidspin reference list)")
     s.add_argument("--case", metavar="CASE.toml", help="a case an exact solution applies to")

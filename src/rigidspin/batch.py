@@ -429,6 +429,12 @@ def _solve_block(case: Case, key: tuple[str, str], params: dict[str, NDArray], o
     else:
         for k in range(K):
             one(k)
+    if not estimate:
+        # one rule for the err_* figures whichever path solved a sample: computed where asked for (auto always
+        # asks), else NaN (not computed); an exact part is 0, known without computing
+        for p in parts:
+            if kinds.get(p) != "exact":
+                figs[p][:] = np.nan
     nonfinite = ~np.isfinite(omega).reshape(K, -1).all(axis=1) | ~np.isfinite(R).reshape(K, -1).all(axis=1)
     if vel is not None:
         nonfinite |= ~np.isfinite(vel).reshape(K, -1).all(axis=1)
@@ -631,9 +637,11 @@ def solve_batch(
         Folder where each finished block is written; blocks found there from
         the same run are not solved again.
     estimate : bool, optional
-        Compute per-sample error estimates in vectorised kernels (costs about
-        a grid of 257 points per sample); default: where ``auto`` needs them.
-        Per-sample solves always carry their figures.
+        Compute each sample's error figures (:attr:`Batch.error_figures`, the
+        ``err_*`` columns; in vectorised kernels they cost about a grid of 257
+        points per sample); default: where ``auto`` needs them. One rule on
+        every path: without it a non-exact part's figure is NaN (not computed),
+        an exact part's is 0.
     """
     K, params = _samples(case, {"inertia": inertia, "torque": torque, "omega0": omega0, "force": force, "mass": mass})
     case, method, key = _prepare(case, method, t)

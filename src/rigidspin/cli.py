@@ -54,12 +54,13 @@ def _inputs(case: Case) -> dict:
     return d
 
 
-def _format(traj: Trajectory, fmt: str, case: Case | None = None) -> str:
+def _format(traj: Trajectory, fmt: str, case: Case | None = None, *, every_row: bool = False) -> str:
+    """The result as text; the table is sampled on a terminal and whole in a file (``every_row``)."""
     if fmt == "json":
         return traj.to_json()
     if fmt == "csv":
         return traj.to_csv(meta={"inputs": _inputs(case)} if case is not None else None)
-    return traj.summary() + "\n" + traj.to_table()
+    return traj.summary() + "\n" + traj.to_table(rows=None if every_row else 12)
 
 
 def _verify_line(traj: Trajectory) -> str:
@@ -112,7 +113,7 @@ def _cmd_solve(a: argparse.Namespace) -> int:
         if a.output:
             print(f"wrote {a.output}", file=sys.stderr)
     else:
-        _write(_format(traj, fmt, case), a.output)
+        _write(_format(traj, fmt, case, every_row=bool(a.output)), a.output)
     if a.verify:
         print(_verify_line(traj), file=sys.stderr)
     return 0
@@ -168,14 +169,21 @@ def _cmd_plot(a: argparse.Namespace) -> int:
 
 
 def _cmd_examples(a: argparse.Namespace) -> int:
+    from .examples import dispersion_names
+
     if a.name:
-        if a.name not in example_names():
-            raise CaseError(f"examples: unknown example {a.name!r}; available: {', '.join(example_names())}")
+        if a.name not in example_names() + dispersion_names():
+            raise CaseError(f"examples: unknown example {a.name!r}; available: "
+                            f"{', '.join(example_names() + dispersion_names())}")
         sys.stdout.write(example_text(a.name))
         return 0
     for n in example_names():
         c = example(n)
         print(f"{n:22s} {textwrap.shorten(c.description, 100, placeholder=' ...') if c.description else ''}")
+    print("\ndispersion files (rigidspin examples NAME > d.toml; "
+          "rigidspin disperse CASE --dispersion d.toml -o out.csv):")
+    for n in dispersion_names():
+        print(f"{n:34s} for the case {n[:-len('.dispersion')]}")
     return 0
 
 

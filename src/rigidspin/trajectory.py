@@ -204,10 +204,11 @@ class Trajectory:
         np.savetxt(buf, np.hstack(cols), delimiter=",", header=",".join(header), comments="", fmt="%.17g")
         return buf.getvalue()
 
-    def to_table(self, rows: int = 12) -> str:
-        """A short human-readable table (at most ``rows`` evenly spaced times)."""
+    def to_table(self, rows: int | None = 12) -> str:
+        """A human-readable table: at most ``rows`` evenly spaced times (``None``: every time); a sampled
+        table says so in its last line."""
         n = len(self)
-        idx = np.unique(np.linspace(0, n - 1, min(rows, n)).round().astype(int))
+        idx = np.arange(n) if rows is None else np.unique(np.linspace(0, n - 1, min(rows, n)).round().astype(int))
         angle = rotation_angle_between(self.R_NB[0], self.R_NB[idx])
         head = f"{'t [s]':>10} " + " ".join(f"{f'w{i} [rad/s]':>11}" for i in (1, 2, 3)) + f" {'angle [rad]':>12}"
         if self.velocity is not None:
@@ -220,6 +221,8 @@ class Trajectory:
             lines.append(line)
         lines.append(f"w: body rate omega; angle: rotation of R_NB from its value at t = {self.t[0]:.6g} s, in [0, pi] "
                      "(the full attitude is in the JSON and CSV output)")
+        if idx.size < n:
+            lines.append(f"(sampled: {idx.size} of {n} output times, evenly spaced; -o FILE.txt writes every row)")
         return "\n".join(lines)
 
     def _vacuous_from(self, key: str, bound: NDArray[np.float64]) -> tuple[float, float] | None:

@@ -101,7 +101,9 @@ def test_two_pi_parts():
 
 @pytest.mark.parametrize("phase", [eft.MAX_PHASE, 1e300, np.inf, np.nan])
 def test_reduce_2pi_refuses_unresolvable_phase(phase):
-    with pytest.raises(ValueError, match="phase angle .* exceeds"):
+    # a finite phase says its size; one that overflowed on its way (inf, nan) says so, not "nan rad"
+    match = "phase angle .* exceeds" if np.isfinite(phase) else "phase angle overflows double precision"
+    with pytest.raises(ValueError, match=match):
         eft.reduce_2pi(np.array([1.0, phase]), np.zeros(2))
 
 

@@ -172,6 +172,38 @@ def trajectory_text(traj, fmt: str, meta: dict[str, Any] | None = None) -> str:
     raise CaseError(f"--format: {fmt!r} is not a text format (aem, csv, json)")
 
 
+#: Units of the error bounds (as in the JSON and CSV outputs).
+_BOUND_UNITS = {"omega": "rad/s", "attitude": "rad", "velocity": "m/s"}
+
+
+def _result_arrays(traj) -> dict[str, Any]:
+    """Every array of a result beyond t, attitude and omega, with units (NPZ carries what JSON and CSV do):
+    ``velocity`` (m/s), ``euler312`` (rad), ``error_bound_<part>`` (NaN where unknown)."""
+    arrays: dict[str, Any] = {}
+    units: dict[str, str] = {}
+    if traj.velocity is not None:
+        arrays["velocity"], units["velocity"] = traj.velocity, "m/s"
+    if traj.euler312 is not None:
+        arrays["euler312"], units["euler312"] = traj.euler312, "rad"
+    for part, b in traj.error_bound.items():
+        arrays[f"error_bound_{part}"] = np.asarray(b, dtype=float)
+        units[f"error_bound_{part}"] = _BOUND_UNITS.get(part, "-")
+    return {"arrays": arrays, "units": units}
+
+
+def _result_meta(traj) -> dict[str, Any]:
+    """The result's descriptive fields (as in its JSON), for the NPZ's meta."""
+    d = {"method": traj.method, "exact_parts": list(traj.exact_parts), "reason": traj.reason,
+         "warnings": list(traj.warnings)}
+    for k, v in traj.extra.items():
+        try:
+            json.dumps(v, allow_nan=False)
+        except (TypeError, ValueError):
+            continue  # an array or a non-finite figure: not metadata
+        d[k] = v
+    return d
+
+
 def write_trajectory(path: str | Path, traj, *, fmt: str | None = None, meta: dict[str, Any] | None = None) -> Path:
     """Write a :class:`~rigidspin.trajectory.Trajectory` as AEM, CSV, NPZ or JSON (by extension unless ``fmt``).
 
@@ -187,7 +219,7 @@ def write_trajectory(path: str | Path, traj, *, fmt: str | None = None, meta: di
         m = {"rigidspin_version": __version__, "case": traj.case_name, "solution": traj.solution, **m}
     try:
         if f == "npz":
-            write_npz(p, traj.t, traj.R_NB, traj.omega, m)
+            write_npz(p, traj.t, traj.R_NB, traj.omega, {**_result_meta(traj), **m}, **_result_arrays(traj))
         else:
             p.write_text(trajectory_text(traj, f, m), encoding="utf-8")
     except OSError as exc:

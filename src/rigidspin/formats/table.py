@@ -195,16 +195,20 @@ def read_csv(path: str | Path, *, quaternion_tol: float = QUATERNION_TOL) -> Tra
     return TrajectoryData(t=t, R_NB=R, omega=omega, quaternion=q, meta=meta, format="csv", rows=rows)
 
 
-def write_npz(path: str | Path, t, R_NB, omega, meta: dict[str, Any] | None = None) -> Path:
-    """Write ``t``, ``quaternion`` (scalar-last), ``R_NB``, ``omega`` and ``meta`` (JSON with units)."""
+def write_npz(path: str | Path, t, R_NB, omega, meta: dict[str, Any] | None = None, *,
+              arrays: dict[str, Any] | None = None, units: dict[str, str] | None = None) -> Path:
+    """Write ``t``, ``quaternion`` (scalar-last), ``R_NB``, ``omega``, any further ``arrays`` (a
+    trajectory's ``velocity``, ``euler312``, ``error_bound_<part>``) and ``meta`` (JSON, with the unit of
+    every array in ``meta["units"]``: ``units`` adds those of ``arrays``)."""
     p = Path(path)
     m = dict(meta or {})
-    m["units"] = {"t": "s", "omega": "rad/s"}
+    m["units"] = {"t": "s", "omega": "rad/s", **(units or {})}
     m.setdefault("conventions_quaternion", "scalar-last [qx, qy, qz, qw] of R_NB (body to inertial)")
     R = np.asarray(R_NB, dtype=float)
+    more = {k: np.asarray(v) for k, v in (arrays or {}).items()}
     with open(p, "wb") as fh:
         np.savez(fh, t=np.asarray(t, dtype=float), quaternion=continuous_quaternions(R), R_NB=R,
-                 omega=np.asarray(omega, dtype=float), meta=np.array(json.dumps(m, allow_nan=False)))
+                 omega=np.asarray(omega, dtype=float), **more, meta=np.array(json.dumps(m, allow_nan=False)))
     return p
 
 
