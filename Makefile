@@ -22,11 +22,14 @@ $(STAMP_TEST): pyproject.toml | $(PY)
 demo: $(STAMP_DEMO)
 	$(VENV)/bin/rigidspin demo
 
+# -n 2: both cores of the 2-core machines this is sized for (pytest-xdist, in the test extra)
+TEST_WORKERS ?= 2
+
 test: $(STAMP_TEST)
-	$(PY) -m pytest -q -m "not slow"
+	$(PY) -m pytest -q -m "not slow" -n $(TEST_WORKERS)
 
 sweep: $(STAMP_TEST)
-	$(PY) -m pytest -q -m slow
+	$(PY) -m pytest -q -m slow -n $(TEST_WORKERS)
 
 bench: $(STAMP_TEST)
 	-$(PY) -m pip install --quiet -e ".[bench]"  # Basilisk, optional: skipped in the table if it fails

@@ -79,7 +79,9 @@ BAD = [
 ]
 
 
-@pytest.mark.parametrize(("path", "value", "message"), BAD, ids=[f"{p}={v!r}" for p, v, _ in BAD])
+# ids without object addresses (DELETE's repr differs between processes, which pytest-xdist refuses)
+@pytest.mark.parametrize(("path", "value", "message"), BAD,
+                         ids=[f"{p}={'(deleted)' if v is DELETE else repr(v)}" for p, v, _ in BAD])
 def test_bad_input_is_refused_with_field_and_rule(path, value, message):
     with pytest.raises(CaseError) as exc:
         Case.from_dict(with_(path, value))

@@ -236,11 +236,13 @@ def test_disperse_table_takes_the_final_state_path_and_err_columns_follow_one_ru
 
 
 def test_zero_order_bound_is_capped_by_the_momentum_bound_and_statistics_do_not_overflow():
-    # the Tsiotras & Longuski example over a long span: Cor. 4.1 grows like e^{L t} (3e161 rad/s was written)
+    # the Tsiotras & Longuski example over 200 s: Cor. 4.1 grows like e^{L t} (3e161 rad/s was written)
     c = rigidspin.example("tsiotras-longuski")
-    c = c.replace(t=np.linspace(0.0, 2000.0, 5))
+    c = c.replace(t=np.linspace(0.0, 200.0, 5))
     tr = rigidspin.solve(c, "zero-order")
     b = tr.error_bound["omega"]
+    raw = spinup.zero_order_error_bound(c.t, c.inertia, c.torque_body, c.omega0)
+    assert not np.isfinite(raw[-1]) and np.all(np.isfinite(b))  # Cor. 4.1 overflows by 200 s; the cap holds
     H = np.linalg.norm(c.inertia * c.omega0) + np.linalg.norm(c.torque_body) * c.t
     assert np.all(b <= H / c.inertia.min() + np.linalg.norm(tr.omega, axis=1) + 1e-12)
     ref = rigidspin.solve(c, "numerical")

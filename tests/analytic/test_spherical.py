@@ -514,6 +514,7 @@ def _case_kx(k, x0, U=1e-3):
     return (x0 * u + k * perp) * np.sqrt(U), wd
 
 
+@pytest.mark.slow  # a check of the test references themselves (each is used against the closed forms in make test)
 def test_mp_references_against_integration():
     """The 50-digit references below agree with DOP853 (rtol 1e-13) at short horizons."""
     R0 = Rotation.from_rotvec([0.4, -0.2, 0.9]).as_matrix()

@@ -94,7 +94,8 @@ def _status(T, I, M, w0, f, m, e0, v0, vz="full"):
     return st
 
 
-@pytest.mark.parametrize("vz", ["full", "eq85"])
+# eq85 differs from full in v_z only (one line of each path): make test keeps full, make sweep both
+@pytest.mark.parametrize("vz", ["full", pytest.param("eq85", marks=pytest.mark.slow)])
 def test_sweep_equals_numpy_path(vz):
     rng = np.random.default_rng(20261215 + (vz == "eq85"))
     T, I, M, w0, f, m, e0, v0 = _sweep(rng, 600)

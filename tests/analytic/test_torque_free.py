@@ -678,7 +678,9 @@ def test_nearly_symmetric_bodies_in_fast_transverse_spin_have_no_roundoff_floor(
     assert not tr.warnings
 
 
-@pytest.mark.parametrize("n", [-0.3, -1.0, -7.5, -2e3])
+# one representative in make test (n = -1); the others in make sweep
+@pytest.mark.parametrize("n", [pytest.param(-0.3, marks=pytest.mark.slow), -1.0,
+                               pytest.param(-7.5, marks=pytest.mark.slow), pytest.param(-2e3, marks=pytest.mark.slow)])
 def test_addition_term_against_quadrature(n):
     # T = Pi(n; am u) + Pi(n; am v) - Pi(n; am (u + v)) = -n S R_C(X, G) (torque_free._addition_term, derived
     # from DLMF 19.26.9) against the defining integral in 20-digit mpmath (a 1e-13 check), u and v anywhere in (-3K, 3K)

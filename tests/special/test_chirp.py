@@ -767,7 +767,8 @@ def _t_mp_direct(x, lam, a, b):
 
 
 # x = 3.0 (beta = 645) is left out: the direct mpmath reference did not finish within 10 minutes.
-@pytest.mark.parametrize("x", [0.25, 0.75, pytest.param(1.5, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("x", [0.25, pytest.param(0.75, marks=pytest.mark.slow),
+                               pytest.param(1.5, marks=pytest.mark.slow)])
 def test_chirp_int_j0_fast_mpmath(x):
     """Fixed-cost chirp_int_j0 (Eq. 84 parameters) against mpmath: x = 0.25 (fixed rule, beta = 4.5), 0.75
     (steepest descent, beta = 40); slow: beta = 160."""
