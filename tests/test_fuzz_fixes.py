@@ -6,6 +6,7 @@ below the tolerances asserted) and, for the sphere, the closed-form angle in 40-
 
 from __future__ import annotations
 
+import importlib
 import time
 
 import mpmath
@@ -282,3 +283,59 @@ def test_horizon_refusal_names_the_times_not_time_stop():
     c = Case(inertia=[2.0, 3.0, 4.0], omega0=[0.1, 0.2, 1.0], t=[0.0, 1e300])
     with pytest.raises(rigidspin.CaseError, match=r"^time \(the last output time\)"):
         rigidspin.solve(c)
+
+
+# --------------------------------------------------------------------------
+# a long numerical integration: cost estimated first, announced, bounded by a budget, its tolerance explained
+# --------------------------------------------------------------------------
+
+def _tightening_case(**kw) -> Case:
+    # DOP853 at rtol/100 misses rtol here (test_auto_holes), so the tolerance is tightened once or more
+    return Case(inertia=[50.0, 40.0, 30.0], omega0=[0.1, 0.05, 2.0], torque_body=[0.01, -0.02, -0.05],
+                t=np.linspace(0.0, 2000.0, 201), rtol=1e-6, **kw)
+
+
+def test_numerical_result_lists_its_runs_and_why_its_tolerance():
+    tr = rigidspin.solve(_tightening_case(), "numerical")
+    runs = tr.extra["numerical_runs"]
+    assert len(runs) >= 2 and runs[-1]["rtol"] == tr.extra["rtol"] and all(r["seconds"] >= 0 for r in runs)
+    assert tr.extra["rtol_reason"].startswith(f"rtol {tr.extra['rtol']:g}: its distance to the run at")
+
+
+def test_time_budget_refuses_up_front_and_stops_the_tightening(monkeypatch):
+    S = importlib.import_module("rigidspin.solve")  # (the attribute rigidspin.solve is the function)
+    monkeypatch.setattr(S, "_integration_cost", lambda case, rtol: 500.0)
+    t0 = time.perf_counter()
+    with pytest.raises(rigidspin.CaseError, match=r"solve.time_budget: .* about 1.17e\+03 s, more than the budget "
+                                                  r"of 60 s"):
+        rigidspin.solve(_tightening_case(time_budget=60.0), "numerical")
+    assert time.perf_counter() - t0 < 5  # nothing integrated
+    # within a budget that the first two runs fit but a third does not: the result says where it stopped
+    # (every estimate made to miss rtol, so that a third run is wanted)
+    monkeypatch.setattr(S, "_integration_cost", lambda case, rtol: 0.0)
+    monkeypatch.setattr(S, "_misses", lambda *a, **k: ["attitude: estimate (made to miss)"])
+    tr = rigidspin.solve(_tightening_case(time_budget=1e-6), "numerical")
+    assert len(tr.extra["numerical_runs"]) == 2 and "the tightening stopped there" in tr.extra["rtol_reason"]
+    assert any("solve.time_budget = 1e-06 s: the next run" in w for w in tr.warnings)
+
+
+def test_long_integration_is_announced_with_progress(monkeypatch, caplog):
+    import logging
+
+    S = importlib.import_module("rigidspin.solve")
+
+    monkeypatch.setattr(S, "NOTE_SECONDS", -1.0)
+    monkeypatch.setattr(S, "PROGRESS_SECONDS", 0.02)
+    monkeypatch.setattr(S, "_integration_cost", lambda case, rtol: 3.0)
+    with caplog.at_level(logging.INFO, logger="rigidspin"):
+        rigidspin.solve(_tightening_case(), "numerical")
+    notes = [r.getMessage() for r in caplog.records]
+    assert any(n.startswith("integrating with DOP853 at rtol 1e-08 (case): about 3 s") for n in notes)
+    assert any(" s of about " in n for n in notes)  # progress while it runs
+
+
+def test_case_time_budget_is_validated():
+    with pytest.raises(rigidspin.CaseError, match=r"solve.time_budget: must be > 0"):
+        _tightening_case(time_budget=0.0)
+    c = rigidspin.Case.from_dict({**_tightening_case(time_budget=30.0).to_dict()})
+    assert c.time_budget == 30.0

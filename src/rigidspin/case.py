@@ -48,7 +48,7 @@ _SCHEMA: dict[str, Any] = {
     "force": {"body": 3},
     "initial": {"omega": 3, "dcm": (3, 3), "quaternion": 4, "euler312": 3, "velocity": 3},
     "time": {"start": float, "stop": float, "num": int, "step": float, "times": "vector"},
-    "solve": {"method": str, "rtol": float, "fresnel": str, "axial_velocity": str},
+    "solve": {"method": str, "rtol": float, "fresnel": str, "axial_velocity": str, "time_budget": float},
 }
 
 
@@ -206,6 +206,11 @@ class Case:
     axial_velocity : {"full", "eq85"}
         Beck & Longuski's axial velocity: full small-angle form (Eq. 84) or
         the approximation of Eq. 85.
+    time_budget : float, optional
+        Seconds a numerical integration (``numerical``, or ``auto`` falling
+        back to it) may take: refused up front where its estimated cost passes
+        it, and the tightening of its tolerance stops where the next run would
+        (the result then says so). ``None``: no bound.
     """
 
     inertia: NDArray[np.float64]
@@ -222,6 +227,7 @@ class Case:
     rtol: float = DEFAULT_RTOL
     fresnel: str = "exact"
     axial_velocity: str = "full"
+    time_budget: float | None = None
     name: str = "case"
     description: str = ""
     source: str | None = field(default=None, compare=False)
@@ -299,6 +305,11 @@ class Case:
             raise _fail("solve.fresnel", "must be 'exact' or 'boersma'", self.fresnel)
         if self.axial_velocity not in ("full", "eq85"):
             raise _fail("solve.axial_velocity", "must be 'full' or 'eq85'", self.axial_velocity)
+        if self.time_budget is not None:
+            b = _number("solve.time_budget", self.time_budget)
+            if not b > 0:
+                raise _fail("solve.time_budget", "must be > 0 (seconds)", b)
+            set_(self, "time_budget", b)
         if not isinstance(self.name, str):
             raise _fail("name", "must be a string", self.name)
         if not isinstance(self.description, str):
@@ -376,6 +387,7 @@ class Case:
             rtol=solve.get("rtol", DEFAULT_RTOL),
             fresnel=solve.get("fresnel", "exact"),
             axial_velocity=solve.get("axial_velocity", "full"),
+            time_budget=solve.get("time_budget"),
             name=data.get("name", "case" if source is None else Path(source).stem),
             description=data.get("description", ""),
             source=source,
@@ -405,6 +417,8 @@ class Case:
         d["time"] = {"times": self.t.tolist()}
         d["solve"] = {"method": self.method, "rtol": self.rtol, "fresnel": self.fresnel,
                       "axial_velocity": self.axial_velocity}
+        if self.time_budget is not None:
+            d["solve"]["time_budget"] = self.time_budget
         return d
 
 

@@ -10,6 +10,7 @@ shipped example (``rigidspin examples`` lists them). Bad input prints one line
 from __future__ import annotations
 
 import argparse
+import logging
 import sys
 import textwrap
 from collections.abc import Sequence
@@ -101,6 +102,8 @@ def _output_format(fmt: str | None, out: str | None) -> str:
 
 def _cmd_solve(a: argparse.Namespace) -> int:
     case = _load(a.case)
+    if a.time_budget is not None:
+        case = case.replace(time_budget=a.time_budget)
     fmt = _output_format(a.format, a.output)
     if fmt == "npz" and not a.output:
         raise CaseError("--format npz: needs -o FILE.npz (it is not text)")
@@ -225,6 +228,9 @@ def _parser() -> argparse.ArgumentParser:
                         "ephemeris), .npz, .txt (table); without -o, the table)")
     s.add_argument("-o", "--output", help="write to this file instead of stdout")
     s.add_argument("--verify", action="store_true", help="re-check against numerical integration at a few times")
+    s.add_argument("--time-budget", type=float, default=None, metavar="SECONDS",
+                   help="the most seconds a numerical integration may take (solve.time_budget): refused up front "
+                        "where its estimate passes it; its tolerance is tightened only within it")
     s.set_defaults(func=_cmd_solve)
 
     c = sub.add_parser("compare", help="max differences between two methods on one case")
@@ -265,6 +271,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Run the CLI; returns the exit status (0 ok, 1 every dispersed sample failed, 2 bad input, 130 interrupted)."""
     parser = _parser()
     args = parser.parse_args(argv)
+    handler = _NoteHandler()
+    log = logging.getLogger("rigidspin")
+    log.addHandler(handler)
+    log.setLevel(logging.INFO)
     try:
         return int(args.func(args))
     except (CaseError, ValueError) as exc:
@@ -281,6 +291,15 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("rigidspin: interrupted", file=sys.stderr)
         return 130
+    finally:
+        log.removeHandler(handler)
+
+
+class _NoteHandler(logging.Handler):
+    """The library's notes (logger ``rigidspin``: a long integration's estimate and progress) on stderr."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        print(f"rigidspin: note: {record.getMessage()}", file=sys.stderr, flush=True)
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -30,6 +30,7 @@ an independent tight integration.
 
 from __future__ import annotations
 
+import logging
 import time as _time
 from dataclasses import replace
 
@@ -104,35 +105,124 @@ def _difference_bound(fine: Trajectory, coarse: Trajectory) -> dict[str, np.ndar
     return {k: np.maximum.accumulate(v) if v.size else v for k, v in out.items()}
 
 
+#: A numerical integration whose estimated cost passes this many seconds is announced (logger "rigidspin",
+#: which the CLI prints), with its estimate, and then reports its progress every :data:`PROGRESS_SECONDS`.
+NOTE_SECONDS = 5.0
+#: Seconds between the progress notes of a long integration.
+PROGRESS_SECONDS = 10.0
+
+_log = logging.getLogger("rigidspin")
+
+
+def _integration_cost(case: Case, rtol: float) -> float:
+    """Seconds DOP853 at ``rtol`` should take over the case (a short timed run scaled by the revolutions; 0 for
+    a short case)."""
+    return _verify_cost(case, rtol)
+
+
+class _Ticker:
+    """Progress notes of a long integration: elapsed against the estimate, every PROGRESS_SECONDS."""
+
+    def __init__(self, what: str, estimate: float):
+        import threading
+
+        self._stop = threading.Event()
+        self._t0 = _time.perf_counter()
+        self._what, self._estimate = what, estimate
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        while not self._stop.wait(PROGRESS_SECONDS):
+            _log.info("%s: %.0f s of about %.0f s", self._what, _time.perf_counter() - self._t0, self._estimate)
+
+    def close(self) -> None:
+        self._stop.set()
+
+
+def _timed_reference(case: Case, rtol: float, runs: list, estimate: float) -> Trajectory:
+    """One DOP853 run, recorded in ``runs`` (rtol, seconds), with progress notes where it is long."""
+    what = f"integrating with DOP853 at rtol {rtol:g}"
+    tick = None
+    if estimate > NOTE_SECONDS:
+        _log.info("%s (%s): about %.0f s", what, case.name, estimate)
+        tick = _Ticker(what, estimate)
+    t0 = _time.perf_counter()
+    try:
+        out = numerical_reference(case, rtol=rtol)
+    finally:
+        if tick is not None:
+            tick.close()
+    runs.append({"rtol": rtol, "seconds": round(_time.perf_counter() - t0, 3)})
+    return out
+
+
+#: DOP853 (order 8) takes about rtol^(-1/8) steps: a run 10x tighter costs about 10^(1/8) = 1.33x.
+_STEP_GROWTH = 1.0 / 8.0
+
+
 def _run_numerical(case: Case) -> Trajectory:
     """DOP853 at ``case.rtol / 100`` and 10x tighter; the tighter result, with the difference as its error
     estimate (DOP853's global error scales about linearly with rtol, so this over-estimates the tighter run's
     error by about 10x). Tightened further while that estimate misses ``case.rtol`` (the global error of a long
-    integration can pass the local tolerance), down to DOP853's floor; a warning says where it stays missed."""
+    integration can pass the local tolerance), down to DOP853's floor; a warning says where it stays missed.
+
+    The cost is estimated before the first run (a short timed probe scaled by the revolutions): a long one is
+    announced with its estimate and reports progress (logger ``rigidspin``); ``case.time_budget`` refuses a
+    case whose first two runs would pass it, and stops the tightening where the next run would. The result's
+    ``extra["numerical_runs"]`` lists every run (rtol, seconds) and ``extra["rtol_reason"]`` why the last
+    tolerance is the one used."""
     r = max(case.rtol / 100, _RTOL_FLOOR)
     coarse_r = r if r > _RTOL_FLOOR else 10 * r
-    coarse = numerical_reference(case, rtol=coarse_r)
     fine_r = max(coarse_r / 10, _RTOL_FLOOR)
+    est = _integration_cost(case, coarse_r)
+    first_two = est * (1.0 + (coarse_r / fine_r) ** _STEP_GROWTH)
+    budget = case.time_budget
+    if budget is not None and first_two > budget:
+        raise CaseError(
+            f"solve.time_budget: integrating this case with DOP853 (rtol {coarse_r:g} and {fine_r:g}, two runs "
+            f"for its error estimate) would take about {first_two:.3g} s, more than the budget of {budget:g} s; "
+            "raise the budget, loosen solve.rtol or shorten the horizon")
+    runs: list = []
+    t_start = _time.perf_counter()
+    coarse = _timed_reference(case, coarse_r, runs, est)
+    why = f"rtol / 100 = {case.rtol / 100:g}" if case.rtol / 100 >= _RTOL_FLOOR else f"DOP853's floor {_RTOL_FLOOR:g}"
+    stopped = ""
     while True:
-        fine = numerical_reference(case, rtol=fine_r)
+        fine = _timed_reference(case, fine_r, runs, est * (coarse_r / fine_r) ** _STEP_GROWTH)
         bound = _difference_bound(fine, coarse)
         # the difference to a 10x looser run over-estimates the tighter run's error by itself: no safety factor
         missed = _misses(fine, bound, case.rtol, {k: "estimate" for k in bound}, safety=False)
-        if not missed or fine_r <= _RTOL_FLOOR:
+        if not missed:
+            reason = (f"rtol {fine_r:g}: its distance to the run at {coarse_r:g} meets solve.rtol = {case.rtol:g}"
+                      + (f" (started from {why})" if len(runs) > 2 else f" ({why}, and 10x tighter)"))
+            break
+        if fine_r <= _RTOL_FLOOR:
+            reason = f"rtol {fine_r:g}: DOP853's floor (tighter runs stall on rounding in double precision)"
             break
         # the global error falls about linearly with rtol: jump to where the estimate should meet rtol with a
         # margin of 4, but at least 10x and at most 1e4x tighter per step
         worst = max(float(np.max(v, initial=0.0)) / _scale(fine, k) for k, v in bound.items())
         factor = min(max(4 * worst / case.rtol, 10.0), 1e4)
+        next_r = max(fine_r / factor, _RTOL_FLOOR)
+        spent = _time.perf_counter() - t_start
+        next_cost = runs[-1]["seconds"] * (fine_r / next_r) ** _STEP_GROWTH
+        if budget is not None and spent + next_cost > budget:
+            stopped = (f"solve.time_budget = {budget:g} s: the next run (rtol {next_r:g}, about {next_cost:.3g} s) "
+                       f"would pass it after {spent:.3g} s spent")
+            reason = f"rtol {fine_r:g}: the tightening stopped there ({stopped})"
+            break
         coarse, coarse_r = fine, fine_r
-        fine_r = max(fine_r / factor, _RTOL_FLOOR)
+        fine_r = next_r
     warns = [_clamp_warning(case)] if case.rtol / 100 < _RTOL_FLOOR else []
     if missed:
         warns.append("numerical: the error estimate (difference of DOP853 at rtol "
-                     f"{coarse_r:g} and {fine_r:g}) misses solve.rtol = {case.rtol:g}: " + "; ".join(missed))
+                     f"{coarse_r:g} and {fine_r:g}) misses solve.rtol = {case.rtol:g}"
+                     + (f" ({stopped})" if stopped else "") + ": " + "; ".join(missed))
     kind = f"{_NUMERICAL_KIND} {coarse_r:g} (this result: rtol {fine_r:g})"
     return replace(fine, error_bound=bound, warnings=tuple(warns),
-                   extra={**fine.extra, "rtol": fine_r, "error_bound_kind": {k: kind for k in bound}})
+                   extra={**fine.extra, "rtol": fine_r, "error_bound_kind": {k: kind for k in bound},
+                          "numerical_runs": runs, "rtol_reason": reason})
 
 
 _NUMERICAL = Solver("numerical", "numerical", lambda case: None, _run_numerical)
