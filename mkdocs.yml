@@ -11,6 +11,8 @@ exclude_docs: |
   /docgen.py
   /gen_pages.py
   /check_site.py
+  /hooks.py
+  /griffe_roles.py
 
 theme:
   name: material
@@ -39,6 +41,10 @@ nav:
   - Accuracy: accuracy.md
   - Speed: speed.md
 
+# the generated API pages in the navigation (docs/hooks.py)
+hooks:
+  - docs/hooks.py
+
 plugins:
   - search
   - gen-files:
@@ -58,6 +64,9 @@ plugins:
             filters: ["!^_"]
             merge_init_into_class: true
             heading_level: 2
+            # the docstrings' Sphinx roles (:func:`x`) as cross-references (docs/griffe_roles.py)
+            extensions:
+              - docs/griffe_roles.py:SphinxRoles
 
 markdown_extensions:
   - admonition

@@ -161,3 +161,24 @@ def test_render_script_splits_cells(tmp_path) -> None:
     assert md.startswith("# Title\n\nSome $x^2$.")
     assert "```python\nprint(6 * 7)\n```" in md and "```text\n42\n```" in md
     assert figs == {}
+
+
+def test_api_pages_render_sphinx_roles_as_links() -> None:
+    """Issue 22: the API pages showed 226 raw roles (:func:`...`); the griffe extension of mkdocs.yml rewrites
+    them into cross-references where the target has a page anchor, inline code elsewhere."""
+    griffe = pytest.importorskip("griffe")  # the docs extra
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("griffe_roles", DOCS / "griffe_roles.py")
+    roles = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(roles)
+    pkg = griffe.load("rigidspin", search_paths=[str(ROOT / "src")], extensions=griffe.load_extensions(
+        roles.SphinxRoles))
+    batch = pkg["batch"]
+    text = batch.docstring.value
+    assert ":func:" not in text and ":data:" not in text
+    assert "[`rigidspin.executor.run_blocks()`][rigidspin.executor.run_blocks]" in text  # a function: a link, ()
+    solve_doc = pkg["solve"].docstring.value
+    assert ":class:" not in solve_doc
+    # a private or undocumented target is code, not a link that strict mode would refuse
+    assert roles.rewrite(":func:`_private_thing`", batch) == "`_private_thing()`"

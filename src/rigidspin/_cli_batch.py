@@ -90,6 +90,16 @@ def _cmd_disperse(a: argparse.Namespace) -> int:
         print(f"rigidspin: note: {samples} samples make {n_blocks} block(s) of at most {a.block}: only "
               f"{n_blocks} of the {workers} workers get work; a smaller --block spreads it (and changes the draws)",
               file=sys.stderr)
+    if workers is not None and workers > 1 and n_blocks > 1 and a.final is not None:
+        from .analytic._common import resolve_engine
+
+        if resolve_engine("auto") == "numba":
+            print(f"rigidspin: note: the compiled engine already runs a serial disperse on every core (its "
+                  f"kernels are threaded); --workers {workers} gives each process one thread and its own copy of the "
+                  "kernels to load, so on one machine it gains nothing on the vectorised final states (measured: "
+                  "100,000 Galileo samples in 5.7 s serial, 5.5 s with --workers 2 on 2 cores); it pays for the "
+                  "per-sample paths (output grids, --method numerical) and across machines (--scheduler)",
+                  file=sys.stderr)
     client = executor = None
     if a.scheduler is not None:
         client, executor = dask_executor(a.scheduler)

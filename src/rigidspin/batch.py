@@ -17,8 +17,8 @@ The samples are cut into blocks of ``block`` samples (default
 draws its own samples inside its task from
 ``numpy.random.SeedSequence(seed).spawn(n_blocks)[i]``, so no sample data is
 shipped and the result is the same, bit for bit, on every executor. The draws
-therefore depend on ``(seed, samples, block)``; they differ from those of
-rigidspin before 0.x, which drew every sample from one ``default_rng(seed)``.
+therefore depend on ``(seed, samples, block)`` (one ``default_rng(seed)`` for
+every sample would make them depend on the order in which the blocks run).
 With ``out_dir`` each finished block is written there (``block-000000.npz``,
 ...) and a rerun of the same run skips the blocks found, so an interrupted run
 resumes; blocks of a different run in that folder are refused.
