@@ -339,3 +339,28 @@ def test_case_time_budget_is_validated():
         _tightening_case(time_budget=0.0)
     c = rigidspin.Case.from_dict({**_tightening_case(time_budget=30.0).to_dict()})
     assert c.time_budget == 30.0
+
+
+def test_score_reports_quaternion_norm_drift_instead_of_refusing(tmp_path, capsys):
+    from rigidspin.cli import main
+    from rigidspin.formats import write_npz
+    from rigidspin.reference import get as get_case
+
+    name = "RS-THM2-OBLATE-ALONG"
+    exact = rigidspin.solve(get_case(name), "exact")
+    q = exact.quaternion * (1.0 + 1e-4 * np.linspace(0.0, 1.0, len(exact.t)))[:, None]  # a drifting norm
+    p = tmp_path / "drift.npz"
+    write_npz(p, exact.t, exact.R_NB, exact.omega, {"reference": name})
+    with np.load(p) as z:
+        arrays = {k: z[k] for k in z.files}
+    arrays["quaternion"] = q
+    np.savez(p, **arrays)
+    assert main(["score", str(p), "--reference", name, "--format", "json"]) == 0
+    import json
+
+    s = json.loads(capsys.readouterr().out)
+    assert s["quaternion_norm"]["max"] == pytest.approx(1e-4, rel=1e-6)
+    assert s["attitude_rad"]["max"] < 1e-12  # scored on the normalised quaternion
+    # asked to, it refuses
+    assert main(["score", str(p), "--reference", name, "--quaternion-tol", "1e-6"]) == 2
+    assert "off unit length" in capsys.readouterr().err

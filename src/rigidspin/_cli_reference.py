@@ -58,7 +58,8 @@ def _cmd_score(a: argparse.Namespace) -> int:
         raise CaseError("score: give one of --reference ID and --case CASE.toml, not both")
     # neither: the problem named in the file's header (a file exported from the suite)
     ref = a.reference if a.reference is not None else load_case(a.case) if a.case is not None else None
-    s = validate.score_file(a.result, ref, t0=a.epoch, quaternion_tol=a.quaternion_tol)
+    tol = validate.SCORE_QUATERNION_TOL if a.quaternion_tol is None else a.quaternion_tol
+    s = validate.score_file(a.result, ref, t0=a.epoch, quaternion_tol=tol)
     if a.format == "json":
         print(json.dumps(s.summary(), indent=2, allow_nan=False))
     else:
@@ -82,8 +83,8 @@ what RESULT must hold (times in s from the initial state at t = 0; times may rep
          one of REF_FRAME_A / REF_FRAME_B a spacecraft body frame, ATTITUDE_DIR A2B or B2A; epochs as ISO
          times from --epoch.
   .json  the output of rigidspin solve -o x.json.
-A quaternion's norm may be off 1 by at most --quaternion-tol (default 1e-6); raise it to score an
-integrator whose quaternion drifts (the drift is then part of the attitude error it is scored on).
+A quaternion's norm drift is part of an integrator's error: it is reported ("quaternion |q| - 1") and the
+attitude scored on the normalised quaternion, up to --quaternion-tol (default 0.5); a smaller one refuses.
 """
 
 
@@ -114,6 +115,7 @@ def register(subparsers) -> None:
     s.add_argument("--format", choices=("table", "json"), default="table")
     s.add_argument("--epoch", metavar="ISO", default=None,
                    help="AEM: calendar time of t = 0 (default: the file's rigidspin_epoch, else 2000-01-01T12:00:00)")
-    s.add_argument("--quaternion-tol", type=float, default=1e-6,
-                   help="largest accepted |norm - 1| of a quaternion (default 1e-6)")
+    s.add_argument("--quaternion-tol", type=float, default=None,
+                   help="refuse a file whose quaternion norm is off 1 by more than this (default 0.5: a drift "
+                        "below it is reported as a figure and the attitude scored on the normalised quaternion)")
     s.set_defaults(func=_cmd_score)

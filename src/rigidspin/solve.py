@@ -524,7 +524,7 @@ def _verify_cost(case: Case, rtol: float) -> float:
     """Rough seconds for DOP853 at ``rtol`` over the case: a short timed run scaled by the revolutions."""
     T = float(case.t[-1])
     revs = numerical.rate_bound(case.inertia, case.omega0, _torque_norm(case), T) * T / (2 * np.pi)
-    if revs <= 20:
+    if revs <= 20 or not revs <= numerical.MAX_REVOLUTIONS:  # short, or refused by the integrator itself
         return 0.0
     t_probe = T * 10 / revs
     t0 = _time.perf_counter()

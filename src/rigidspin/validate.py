@@ -99,6 +99,9 @@ class Score:
         ``| |H| - |H_exact| | / max |H_exact|``, inertial angular momentum ``H = R_NB I omega``.
     momentum_direction_error : ndarray or None
         Angle between ``H`` and ``H_exact``, rad.
+    quaternion_norm_error : ndarray or None
+        ``| |q| - 1 |`` of the given quaternions (None where the attitude is a matrix): an integrator's norm
+        drift, reported as a figure (the attitude is scored on the normalised quaternion).
     reference_accuracy : dict
         The reference's stated accuracy (``attitude`` rad, ``omega`` relative), or empty for a case.
     solution : str or None
@@ -114,6 +117,7 @@ class Score:
     momentum_direction_error: NDArray[np.float64] | None
     reference_accuracy: dict[str, float] = field(default_factory=dict)
     solution: str | None = None
+    quaternion_norm_error: NDArray[np.float64] | None = None
 
     @staticmethod
     def _stats(e: NDArray[np.float64] | None, t: NDArray[np.float64]) -> dict[str, float] | None:
@@ -129,7 +133,8 @@ class Score:
         for name, e in (("attitude_rad", self.attitude_error), ("omega_relative", self.omega_error),
                         ("energy_relative", self.energy_error),
                         ("momentum_magnitude_relative", self.momentum_magnitude_error),
-                        ("momentum_direction_rad", self.momentum_direction_error)):
+                        ("momentum_direction_rad", self.momentum_direction_error),
+                        ("quaternion_norm", self.quaternion_norm_error)):
             d[name] = self._stats(e, self.t)
         d["reference_accuracy"] = dict(self.reference_accuracy)
         return d
@@ -157,12 +162,14 @@ class Score:
         rows = (("attitude error", "attitude_rad", "rad"), ("omega error", "omega_relative", "relative"),
                 ("energy drift", "energy_relative", "relative"),
                 ("|H| drift", "momentum_magnitude_relative", "relative"),
-                ("H direction drift", "momentum_direction_rad", "rad"))
+                ("H direction drift", "momentum_direction_rad", "rad"),
+                ("quaternion |q| - 1", "quaternion_norm", "-"))
         lines.append(f"  {'':20s} {'max':>10s} {'rms':>10s} {'t of max [s]':>14s}")
         for label, key, unit in rows:
             st = s[key]
             if st is None:
-                lines.append(f"  {label:20s} {'(no omega in the result)':>36s}")
+                if key != "quaternion_norm":  # a matrix attitude has no norm to drift
+                    lines.append(f"  {label:20s} {'(no omega in the result)':>36s}")
                 continue
             lines.append(f"  {label:20s} {st['max']:10.3e} {st['rms']:10.3e} {st['t_max']:14.6g}  {unit}")
         acc = self.reference_accuracy
@@ -301,9 +308,18 @@ def score(t: ArrayLike, attitude: ArrayLike, omega: ArrayLike | None, reference:
                   _where)
 
 
+#: The largest quaternion norm drift ``score`` accepts by default (the drift is reported, the attitude scored on
+#: the normalised quaternion); past it a "quaternion" is no drifted rotation but something else.
+SCORE_QUATERNION_TOL = 0.5
+
+
 def score_file(path: str | Path, reference: Any, *, t0: str | None = None, check_conventions: bool = True,
-               quaternion_tol: float = QUATERNION_TOL) -> Score:
+               quaternion_tol: float = SCORE_QUATERNION_TOL) -> Score:
     """Read a result file (:func:`rigidspin.formats.read_trajectory`) and :func:`score` it.
+
+    An integrator's quaternion norm drift is part of its error: it is reported
+    (:attr:`Score.quaternion_norm_error`) up to ``quaternion_tol`` (default
+    :data:`SCORE_QUATERNION_TOL`); give a small one to refuse a drifted file instead.
 
     ``reference`` None: the problem the file's own header names (``reference: ID``, as
     ``rigidspin reference export`` writes it)."""
@@ -358,9 +374,10 @@ def _score(data: TrajectoryData, reference: Any, check_conventions: bool, where:
         # angle between the two momenta, atan2(|u x v|, u . v): accurate at small angles
         hd_err = np.arctan2(np.linalg.norm(np.cross(H_u, H_x), axis=1), np.sum(H_u * H_x, axis=1))
     acc = {} if ref.accuracy_attitude is None else {"attitude": ref.accuracy_attitude, "omega": ref.accuracy_omega}
+    q_err = None if data.quaternion is None else np.abs(np.linalg.norm(data.quaternion, axis=1) - 1.0)
     return Score(reference=ref.name, t=t, attitude_error=err, omega_error=w_err, energy_error=e_err,
                  momentum_magnitude_error=hm_err, momentum_direction_error=hd_err, reference_accuracy=acc,
-                 solution=exact.solution)
+                 solution=exact.solution, quaternion_norm_error=q_err)
 
 
 # ---------------------------------------------------------------------------
