@@ -116,8 +116,10 @@ _log = logging.getLogger("rigidspin")
 
 def _integration_cost(case: Case, rtol: float) -> float:
     """Seconds DOP853 at ``rtol`` should take over the case (a short timed run scaled by the revolutions; 0 for
-    a short case)."""
-    return _verify_cost(case, rtol)
+    a short case, or one past the revolution limit, which the integrator refuses itself)."""
+    T = float(case.t[-1])
+    revs = numerical.rate_bound(case.inertia, case.omega0, _torque_norm(case), T) * T / (2 * np.pi)
+    return _verify_cost(case, rtol) if revs <= numerical.MAX_REVOLUTIONS else 0.0
 
 
 class _Ticker:
@@ -524,7 +526,7 @@ def _verify_cost(case: Case, rtol: float) -> float:
     """Rough seconds for DOP853 at ``rtol`` over the case: a short timed run scaled by the revolutions."""
     T = float(case.t[-1])
     revs = numerical.rate_bound(case.inertia, case.omega0, _torque_norm(case), T) * T / (2 * np.pi)
-    if revs <= 20 or not revs <= numerical.MAX_REVOLUTIONS:  # short, or refused by the integrator itself
+    if revs <= 20:
         return 0.0
     t_probe = T * 10 / revs
     t0 = _time.perf_counter()
