@@ -364,3 +364,20 @@ def test_score_reports_quaternion_norm_drift_instead_of_refusing(tmp_path, capsy
     # asked to, it refuses
     assert main(["score", str(p), "--reference", name, "--quaternion-tol", "1e-6"]) == 2
     assert "off unit length" in capsys.readouterr().err
+
+
+def test_a_long_serial_block_reports_progress_before_it_ends(monkeypatch):
+    import io
+
+    from rigidspin import executor as E
+    from rigidspin.batch import solve_dispersion
+
+    monkeypatch.setattr(E, "PARTIAL_SECONDS", 0.0)
+    out = io.StringIO()
+    prog = E.Progress(30, stream=out, min_seconds=0.0)
+    case = rigidspin.example("romano-theorem2").replace(t=np.linspace(0.0, 5.0, 4))
+    solve_dispersion(case, {"omega0": {"sigma": [0.01, 0.01, 0.0]}}, 30, 3, "numerical", progress=prog)
+    lines = out.getvalue().splitlines()
+    inside = [ln for ln in lines if "block" not in ln]  # lines before the (only) block ended
+    assert len(inside) >= 5 and inside[0].startswith("rigidspin: 1/30 samples")
+    assert lines[-1].startswith("rigidspin: block 1 done, 30/30 samples")

@@ -368,7 +368,8 @@ def _solve_block(case: Case, key: tuple[str, str], params: dict[str, NDArray], o
         import inspect
 
         kw = {"estimate": True} if estimate and "estimate" in inspect.signature(solver.batch).parameters else {}
-        out = solver.batch(case, params, **kw)
+        with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
+            out = solver.batch(case, params, **kw)  # a non-finite row is failed below, with a message
     if out is not None:  # vectorised kernel
         omega[:], R[:] = out["omega"], out["R_NB"]
         if vel is not None:
@@ -391,8 +392,9 @@ def _solve_block(case: Case, key: tuple[str, str], params: dict[str, NDArray], o
             why = solver.applies(ck)
             if why is not None:
                 raise CaseError(f"{solver.solution} does not apply ({why})")
-            tr = solver.run(ck)
-        except (CaseError, ValueError) as exc:
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
+                tr = solver.run(ck)  # as solve(): floating-point warnings stay inside, NaN rows get a message
+        except (CaseError, ValueError, FloatingPointError, OverflowError, ZeroDivisionError) as exc:
             errors[k] = _relabel(str(exc), offset + k)
             return
         omega[k], R[k] = tr.omega, tr.R_NB
@@ -429,6 +431,8 @@ def _solve_block(case: Case, key: tuple[str, str], params: dict[str, NDArray], o
     else:
         for k in range(K):
             one(k)
+            if _IN_BLOCK is not None:
+                _IN_BLOCK(k + 1)
     if not estimate:
         # one rule for the err_* figures whichever path solved a sample: computed where asked for (auto always
         # asks), else NaN (not computed); an exact part is 0, known without computing
@@ -496,6 +500,11 @@ def _draw(rules: list, n: int, seq: np.random.SeedSequence) -> dict[str, NDArray
 # Running the blocks, with resume
 # --------------------------------------------------------------------------
 
+#: In a serial run, ``_IN_BLOCK(k)`` is told after each of a block's per-sample solves (``k`` done in the block),
+#: so that a long block shows progress before it ends; None otherwise (a block on an executor reports at its end).
+_IN_BLOCK: Callable[[int], None] | None = None
+
+
 def _block_path(out_dir: Path, i: int) -> Path:
     return out_dir / f"block-{i:06d}.npz"
 
@@ -534,7 +543,14 @@ def _run(case: Case, key, fn: Callable, tasks: list[tuple], sizes: list[int], fi
         if progress is not None:
             progress(state["done"], sum(sizes))
 
-    run_blocks(fn, [tasks[i] for i in todo], executor, on_done=on_done)
+    global _IN_BLOCK
+    partial = getattr(progress, "partial", None)
+    if executor is None and partial is not None:  # serial: the per-sample loop reports inside its block too
+        _IN_BLOCK = lambda k: partial(state["done"] + k)  # noqa: E731
+    try:
+        run_blocks(fn, [tasks[i] for i in todo], executor, on_done=on_done)
+    finally:
+        _IN_BLOCK = None
     return results  # type: ignore[return-value]
 
 

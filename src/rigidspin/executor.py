@@ -123,6 +123,10 @@ def dask_executor(address: str, timeout: float | None = None):
     return client, client.get_executor()
 
 
+#: Seconds between the plain progress lines inside a long block (without a terminal bar).
+PARTIAL_SECONDS = 5.0
+
+
 class Progress:
     """Progress of a run of blocks on stderr.
 
@@ -191,6 +195,31 @@ class Progress:
     def __call__(self, done: int, total: int) -> None:
         """The ``progress(done, total)`` callback of :func:`rigidspin.batch.solve_batch`."""
         self.update(done - self.done)
+
+    def partial(self, done: int) -> None:
+        """``done`` samples in all, inside a block still running (a serial run of per-sample solves): the bar
+        moves, or a plain line every :data:`PARTIAL_SECONDS`, so that a long block is not silent."""
+        if self.quiet or done <= self.done:
+            return
+        now = time.perf_counter()
+        if now - self._t0 < self.min_seconds:
+            return
+        if self._bar is None and self._tty:
+            try:
+                from tqdm import tqdm
+            except ImportError:
+                tqdm = None
+            if tqdm is not None:
+                self._bar = tqdm(total=self.total, initial=self.done, unit=self.label[:-1] or "it",
+                                 file=self.stream, dynamic_ncols=True)
+        if self._bar is not None:
+            self._bar.update(done - self.done)
+            self.done = done
+            return
+        if now - getattr(self, "_last_line", self._t0) >= PARTIAL_SECONDS:
+            self._last_line = now
+            self.done = done
+            print(f"rigidspin: {done}/{self.total} {self.label}, {now - self._t0:.1f} s", file=self.stream)
 
     def close(self) -> None:
         if self._bar is not None:

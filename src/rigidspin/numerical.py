@@ -30,7 +30,6 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.integrate import solve_ivp
 
 from .rotations import (
     dcm_from_euler312,
@@ -260,6 +259,8 @@ def propagate(
         # solve_ivp needs strictly increasing t_eval: integrate to the distinct
         # times and map repeated output times back onto them.
         t_unique, inverse = np.unique(t, return_inverse=True)
+        from scipy.integrate import solve_ivp  # here: it is 0.13 s of `import rigidspin` otherwise
+
         sol = solve_ivp(
             rhs, (0.0, T), y0, method="DOP853", t_eval=t_unique, rtol=rtol, atol=atol
         )

@@ -16,9 +16,13 @@ Every function is vectorised over leading axes.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.spatial.transform import Rotation
+
+if TYPE_CHECKING:  # scipy.spatial is imported where it is used: it is 0.36 s of `import rigidspin` otherwise
+    from scipy.spatial.transform import Rotation
 
 __all__ = [
     "skew",
@@ -135,6 +139,8 @@ def quaternion_from_dcm(R: ArrayLike, *, scalar_first: bool = False) -> NDArray[
     """
     R = np.asarray(R, dtype=float)
     shape = R.shape[:-2]
+    from scipy.spatial.transform import Rotation
+
     q = Rotation.from_matrix(R.reshape(-1, 3, 3)).as_quat()
     q = np.where(q[:, 3:4] < 0, -q, q)
     q = q.reshape(shape + (4,))
@@ -216,6 +222,8 @@ def dcm_from_stereographic(w: ArrayLike) -> NDArray[np.float64]:
 
 def to_rotation(R: ArrayLike) -> Rotation:
     """scipy ``Rotation`` of ``R_NB`` (maps body vectors to inertial)."""
+    from scipy.spatial.transform import Rotation
+
     R = np.asarray(R, dtype=float)
     return Rotation.from_matrix(R)
 

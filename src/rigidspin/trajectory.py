@@ -13,11 +13,13 @@ import io
 import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial.transform import Rotation
+
+if TYPE_CHECKING:  # imported where it is used (0.36 s of `import rigidspin` otherwise)
+    from scipy.spatial.transform import Rotation
 
 from .rotations import continuous_quaternions, rotation_angle_between
 
@@ -102,6 +104,8 @@ class Trajectory:
     def rotation(self) -> Rotation:
         """``R_NB`` as a (stacked) ``scipy.spatial.transform.Rotation``, made from :attr:`quaternion`
         (so ``rotation.as_quat()`` equals it, sign included)."""
+        from scipy.spatial.transform import Rotation
+
         return Rotation.from_quat(self.quaternion)
 
     def __repr__(self) -> str:
