@@ -381,3 +381,47 @@ def test_a_long_serial_block_reports_progress_before_it_ends(monkeypatch):
     inside = [ln for ln in lines if "block" not in ln]  # lines before the (only) block ended
     assert len(inside) >= 5 and inside[0].startswith("rigidspin: 1/30 samples")
     assert lines[-1].startswith("rigidspin: block 1 done, 30/30 samples")
+
+
+def _random_thrusting_case(rng, vz: str, fresnel: str) -> Case:
+    """A spin-up with a body force: spin 0.1-5 rad/s, axial torque 1e-4..3e-2 of I3 w3 per second, transverse
+    torque 1e-3..0.3 of it, forces over three decades, 2-30 revolutions, rtol 1e-9..1e-4 (Eq. 85, a cruder
+    axial velocity: 1e-6..0.1)."""
+    I = rng.uniform(0.1, 3000, 2)
+    I3 = min(max(I) * rng.uniform(1.05, 1.6), 0.99 * (I[0] + I[1]))
+    w3 = 10 ** rng.uniform(-1, 0.7)
+    M3 = I3 * w3 * 10 ** rng.uniform(-4, -1.5)
+    Mt = M3 * 10 ** rng.uniform(-3, -0.5) * rng.normal(size=2)
+    w0 = [w3 * 10 ** rng.uniform(-5, -2) * rng.normal(), w3 * 10 ** rng.uniform(-5, -2) * rng.normal(), w3]
+    return Case(inertia=[I[0], I[1], I3], torque_body=[Mt[0], Mt[1], M3],
+                force_body=rng.normal(size=3) * 10 ** rng.uniform(-2, 1), mass=10 ** rng.uniform(0, 3),
+                omega0=w0, t=np.linspace(0, 2 * np.pi / w3 * rng.uniform(2, 30), 30),
+                rtol=10 ** (rng.uniform(-9, -4) if vz == "full" else rng.uniform(-6, -1)), axial_velocity=vz,
+                fresnel=fresnel)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("vz", "fresnel"), [("full", "exact"), ("eq85", "exact"), ("full", "boersma"),
+                                             ("eq85", "boersma")])
+def test_sweep_auto_never_accepts_a_variant_outside_rtol(vz, fresnel):
+    # every option's estimate is its own: over 80 random thrusting cases of each variant, what auto accepts meets
+    # rtol in every part against DOP853 (the eq85 estimate was the Eq. 84 one: 21 of 106 accepted cases missed)
+    rng = np.random.default_rng(2212)
+    accepted = 0
+    for _ in range(80):
+        try:
+            c = _random_thrusting_case(rng, vz, fresnel)
+        except rigidspin.CaseError:
+            continue
+        a = rigidspin.solve(c)
+        if a.method == "numerical":
+            continue
+        accepted += 1
+        ref = rigidspin.solve(c.replace(rtol=min(c.rtol, 1e-9)), "numerical")
+        d = a.difference(ref)
+        vmax = float(np.max(np.linalg.norm(ref.velocity, axis=1)))
+        wmax = float(np.max(np.linalg.norm(ref.omega, axis=1)))
+        assert float(np.max(d.attitude)) <= c.rtol
+        assert float(np.max(d.velocity)) <= c.rtol * vmax
+        assert float(np.max(d.omega)) <= c.rtol * wmax
+    assert accepted >= 3
