@@ -160,6 +160,12 @@ def read_trajectory(path: str | Path, *, fmt: str | None = None, t0: str | None 
 def trajectory_text(traj, fmt: str, meta: dict[str, Any] | None = None) -> str:
     """Text of a Trajectory in a text format (``aem``, ``csv``, ``json``); ``meta`` goes into the header."""
     if fmt == "aem":
+        left = [n for n, present in (("velocity", traj.velocity is not None), ("euler312", traj.euler312 is not None),
+                                     ("error bounds", bool(traj.error_bound)), ("warnings", bool(traj.warnings)))
+                if present]
+        if left:  # AEM carries the attitude and the body rate: say what else the result had
+            meta = {**(meta or {}), "not_in_this_file": ", ".join(left) + " (an AEM carries attitude and angular "
+                    "velocity only; -o .json, .csv or .npz carry every part)"}
         return aem_text(traj.t, traj.R_NB, traj.omega, meta, object_name=(meta or {}).get("reference", traj.case_name))
     if fmt == "csv":
         return csv_text(traj.t, traj.R_NB, traj.omega, meta)
