@@ -25,6 +25,17 @@ def as_times(t: ArrayLike, *, nonnegative: bool = False) -> tuple[NDArray[np.flo
     return t1, t_arr.ndim == 0
 
 
+def kernel_array(a, dtype=np.float64) -> NDArray:
+    """``a`` as the compiled kernels take every array: C-contiguous, aligned and writeable, of ``dtype``.
+
+    numba compiles one specialisation per combination of argument types, and a read-only array (a Case's
+    frozen arrays, ``np.broadcast_to`` views) is another type than a writeable one: the zero order's kernel
+    had 9 specialisations (about 10 s of compiling each) from the same call with read-only and writeable
+    inputs mixed. A copy where one is needed (read-only, strided or another dtype) keeps it to one; the
+    values are unchanged."""
+    return np.require(a, dtype=dtype, requirements=("C", "A", "W"))
+
+
 def resolve_engine(engine: str) -> str:
     """Resolve ``engine`` ("auto", "numpy", "numba"): "auto" is "numba" where numba imports.
 

@@ -51,7 +51,7 @@ from ..special._eft_nb import reduce_2pi as _reduce_2pi
 from ..special._eft_nb import two_prod as _two_prod
 from ..special._eft_nb import two_sum as _two_sum
 from ..special.eft import TWO_PI
-from ._common import PARALLEL_LOCK
+from ._common import PARALLEL_LOCK, kernel_array
 from .spherical import _PI4_HI, _PI4_LO, _R_STIRLING
 from .spherical import _STIRLING as _STIRLING_T
 
@@ -515,7 +515,7 @@ def propagator_chi_batch(t1, r0h, r0l, g2h, g2l, Uh, Ul, k, threads=True):
     bad : ndarray of bool, shape (K,)
         Cases whose phase is ``2**52`` rad or more (left NaN).
     """
-    t1 = np.ascontiguousarray(t1, dtype=float)
+    t1 = kernel_array(t1, dtype=float)
     K, N = k.size, t1.size
     W = np.empty((K, N, 2, 2), np.complex128)
     bad = np.zeros(K, np.bool_)
@@ -684,7 +684,7 @@ def attitude_batch(t1, w0, m, I, R0m):
     par = np.zeros((K, 8))
     RKB = np.zeros((K, 3, 3))
     covered = np.zeros(K, np.bool_)
-    w0, m, I = (np.ascontiguousarray(a, dtype=np.float64) for a in (w0, m, I))
+    w0, m, I = (kernel_array(a, dtype=np.float64) for a in (w0, m, I))
     with _LOCK:
         _setup_all(w0, m, I, tmax2, par, RKB, covered)
     R = np.full((K, N, 3, 3), np.nan)
@@ -692,11 +692,11 @@ def attitude_batch(t1, w0, m, I, R0m):
     c = np.flatnonzero(covered)
     if c.size:
         p = par[c]
-        W, b = propagator_chi_batch(t1, *(np.ascontiguousarray(p[:, j]) for j in range(7)))
+        W, b = propagator_chi_batch(t1, *(kernel_array(p[:, j]) for j in range(7)))
         Rc = np.empty((c.size, N, 3, 3))
         with _LOCK:
-            _finish_all(W, np.ascontiguousarray(p[:, 7]), np.ascontiguousarray(RKB[c]),
-                        np.ascontiguousarray(R0m, dtype=np.float64), b, Rc)
+            _finish_all(W, kernel_array(p[:, 7]), kernel_array(RKB[c]),
+                        kernel_array(R0m, dtype=np.float64), b, Rc)
         R[c] = Rc
         bad[c] = b
     return R, covered, bad

@@ -55,7 +55,7 @@ import math
 
 import numpy as np
 
-from ._common import PARALLEL_LOCK
+from ._common import PARALLEL_LOCK, kernel_array
 
 try:
     import numba
@@ -1050,8 +1050,8 @@ def final_state_batch(t_final, inertia, torque, omega0, force=None, mass=None, e
     from . import thrusting
 
     K, vec3, vec1, has_v = thrusting._batch_inputs(t_final, inertia, torque, omega0, force, mass, euler0, v0)
-    I, M, w0, e0, vv0, fb = (np.ascontiguousarray(a) for a in vec3)
-    tf, ms = (np.ascontiguousarray(a) for a in vec1)
+    I, M, w0, e0, vv0, fb = (kernel_array(a) for a in vec3)
+    tf, ms = (kernel_array(a) for a in vec1)
     out = np.full((K, 9), np.nan)
     status = np.ones(K, dtype=np.int8)
     with _LOCK:  # one threaded kernel at a time (numba's workqueue layer aborts on concurrent launches)

@@ -54,7 +54,7 @@ from ..special import _eft_nb as _eft
 from ..special._eft_nb import reduce_2pi as _reduce_2pi
 from ..special.eft import MAX_PHASE
 from ..special.elliptic import _ASYM_ZMAX, _MC_ASYM, _MC_DUP, _PI_HALF, _RJ_TOL, _U0, _rj_tail
-from ._common import PARALLEL_LOCK
+from ._common import PARALLEL_LOCK, kernel_array
 
 __all__ = ["evaluate", "final_state_batch"]
 
@@ -1009,11 +1009,11 @@ def evaluate(t, I, w, R0):
     ok : ndarray of bool, shape (N,)
         ``big < 2**52`` (and finite inputs); the rows of the other times are NaN.
     """
-    t = np.ascontiguousarray(t, dtype=np.float64).reshape(-1)
+    t = kernel_array(t, dtype=np.float64).reshape(-1)
     out = _outputs(t.size)
-    _serial(t, np.ascontiguousarray(I, dtype=np.float64).reshape(1, 3),
-            np.ascontiguousarray(w, dtype=np.float64).reshape(1, 3),
-            np.ascontiguousarray(R0, dtype=np.float64).reshape(1, 3, 3), True, *out)
+    _serial(t, kernel_array(I, dtype=np.float64).reshape(1, 3),
+            kernel_array(w, dtype=np.float64).reshape(1, 3),
+            kernel_array(R0, dtype=np.float64).reshape(1, 3, 3), True, *out)
     return out
 
 
@@ -1046,10 +1046,10 @@ def final_state_batch(t, I, w, R0, threads=True):
     ok : ndarray of bool, shape (K,)
         As in :func:`evaluate`, one row per case.
     """
-    t = np.ascontiguousarray(t, dtype=np.float64).reshape(-1)
-    args = (t, np.ascontiguousarray(I, dtype=np.float64).reshape(-1, 3),
-            np.ascontiguousarray(w, dtype=np.float64).reshape(-1, 3),
-            np.ascontiguousarray(R0, dtype=np.float64).reshape(-1, 3, 3))
+    t = kernel_array(t, dtype=np.float64).reshape(-1)
+    args = (t, kernel_array(I, dtype=np.float64).reshape(-1, 3),
+            kernel_array(w, dtype=np.float64).reshape(-1, 3),
+            kernel_array(R0, dtype=np.float64).reshape(-1, 3, 3))
     if not args[1].shape[0] == args[2].shape[0] == args[3].shape[0] == t.size:
         raise ValueError(f"final_state_batch: t, I, w, R0 need K = {t.size} rows each, got "
                          f"{args[1].shape[0]}, {args[2].shape[0]}, {args[3].shape[0]}")
