@@ -425,3 +425,18 @@ def test_sweep_auto_never_accepts_a_variant_outside_rtol(vz, fresnel):
         assert float(np.max(d.velocity)) <= c.rtol * vmax
         assert float(np.max(d.omega)) <= c.rtol * wmax
     assert accepted >= 3
+
+
+def test_batch_messages_are_kept_sparse_and_old_blocks_still_read():
+    from rigidspin.batch import _block_errors
+
+    c = rigidspin.example("romano-theorem5")
+    rng = np.random.default_rng(3)
+    w0 = c.omega0 + [0.01, 0.01, 0.1] * rng.normal(size=(50, 3))
+    I = np.tile(c.inertia, (50, 1))
+    I[[7, 31]] = [1.0, 1.0, 5.0]  # the triangle rule broken in two samples
+    b = rigidspin.solve_batch(c, "exact", t=c.t[-1:], omega0=w0, inertia=I)
+    assert [k for k, e in enumerate(b.errors) if e] == [7, 31] and b.errors[7].startswith("sample 7: body.inertia")
+    new = {"omega": np.zeros((3, 1, 3)), "error_index": np.array([1]), "error_message": np.array(["sample 1: x"])}
+    old = {"omega": np.zeros((3, 1, 3)), "errors": np.array(["", "sample 1: x", ""])}
+    assert _block_errors(new) == _block_errors(old) == ["", "sample 1: x", ""]

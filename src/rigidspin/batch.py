@@ -446,12 +446,15 @@ def _solve_block(case: Case, key: tuple[str, str], params: dict[str, NDArray], o
         if not errors[k]:
             errors[k] = _relabel(f"{key[1]}: the result is not finite; rigidspin returns no number rather than a "
                                  "wrong one (try method 'numerical', and please report the case)", offset + k)
-    err = np.array(errors, dtype=str)
-    bad = err != ""
+    bad = np.array([bool(e) for e in errors], dtype=bool)
     omega[bad] = R[bad] = np.nan
     if vel is not None:
         vel[bad] = np.nan
-    res: dict[str, Any] = {"omega": omega, "R_NB": R, "errors": err}
+    # failed samples' messages kept sparse: a (K,) fixed-width string array costs 4 bytes per character of the
+    # longest message for every sample (1.2 KB per case where 4 of 1e5 samples failed)
+    idx = np.flatnonzero(bad)
+    res: dict[str, Any] = {"omega": omega, "R_NB": R, "error_index": idx.astype(np.int64),
+                           "error_message": np.array([errors[k] for k in idx], dtype=str)}
     if vel is not None:
         res["velocity"] = vel
     res.update({f"param_{n}": v for n, v in params.items()})
@@ -554,8 +557,21 @@ def _run(case: Case, key, fn: Callable, tasks: list[tuple], sizes: list[int], fi
     return results  # type: ignore[return-value]
 
 
+def _block_errors(r: dict) -> list[str]:
+    """A block's per-sample messages ("" when fine) from its sparse index and messages."""
+    if "errors" in r:  # a block written by an earlier version, resumed
+        return [str(x) for x in r["errors"].tolist()]
+    out = [""] * r["omega"].shape[0]
+    for i, msg in zip(r["error_index"].tolist(), r["error_message"].tolist(), strict=True):
+        out[i] = msg
+    return out
+
+
 def _assemble(case: Case, key, results: list[dict], seed, block) -> Batch:
-    cat = {k: np.concatenate([r[k] for r in results]) for k in results[0] if not k.startswith("kind_")}
+    sparse = ("errors", "error_index", "error_message")
+    cat = {k: np.concatenate([r[k] for r in results]) for k in results[0]
+           if not k.startswith("kind_") and k not in sparse}
+    errors = [msg for r in results for msg in _block_errors(r)]
     kinds = {}
     for k in results[0]:
         if k.startswith("kind_"):
@@ -563,7 +579,7 @@ def _assemble(case: Case, key, results: list[dict], seed, block) -> Batch:
             kinds[k[5:]] = got[0] if got else "none"
     return Batch(
         t=case.t, omega=cat["omega"], R_NB=cat["R_NB"], velocity=cat.get("velocity"),
-        method=key[0], solution=key[1], errors=tuple(cat["errors"].tolist()),
+        method=key[0], solution=key[1], errors=tuple(errors),
         params={k[6:]: v for k, v in cat.items() if k.startswith("param_")},
         error_figures={k[4:]: v for k, v in cat.items() if k.startswith("err_")},
         error_kinds=kinds, case=case, seed=seed, block=block)
