@@ -299,6 +299,13 @@ def i_dn(x: ArrayLike, lam: float, n: int) -> NDArray[np.complex128]:
     return np.conj(out) if lam < 0 else out
 
 
+def _wsum(vals: NDArray, w: NDArray) -> NDArray:
+    """``vals @ w`` over the last axis (a quadrature's weighted sum) without BLAS: a matrix-vector product of
+    these sizes went to OpenBLAS's threaded gemv, which on a busy machine made the zero order 1.75x slower with
+    its default threads than with one (issue 23: results independent of OPENBLAS_NUM_THREADS)."""
+    return np.einsum("...j,j->...", vals, w)
+
+
 def _blocks(n_rows: int, n_cols: int):
     step = max(1, _MAX_BLOCK // max(n_cols, 1))
     for i in range(0, n_rows, step):
@@ -343,7 +350,7 @@ def _s_quadrature(x: NDArray, rate: float, integrand) -> NDArray[np.complex128]:
             for sl in _blocks(idx.size, s.size):
                 ii = idx[sl]
                 vals = integrand(s[None, :], flat[ii, None])
-                out[ii] += vals @ w
+                out[ii] += _wsum(vals, w)
     return out.reshape(x.shape)
 
 
@@ -421,7 +428,7 @@ def _q_sd(beta: NDArray, p: NDArray) -> NDArray[np.complex128]:
         z, w = _lag(n)
         y = z / beta[m, None]
         # ds = -i dy / (2 sqrt(1 - i y)), p - s^2 = p - 1 + i y
-        return ((-0.5j) / (_sqrt_1_iy(y, -1.0) * ((p[m] - 1.0)[:, None] + 1j * y))) @ w
+        return _wsum((-0.5j) / (_sqrt_1_iy(y, -1.0) * ((p[m] - 1.0)[:, None] + 1j * y)), w)
 
     near = beta * np.abs(p - 1.0)
     far = beta * np.minimum(1.0, np.abs(p - 1.0))  # both singularities (y = -i, y = i (p - 1)) far
@@ -611,7 +618,7 @@ def n_integral_array(x: ArrayLike, mu: ArrayLike, rho: ArrayLike) -> NDArray[np.
     if np.any(gl):
         s_, w_ = _gl01(32)
         xg = x[gl, None]
-        out[gl] = _i_n_arr(xg, b[gl, None] * s_ * s_ - a[gl, None], 2) @ w_
+        out[gl] = _wsum(_i_n_arr(xg, b[gl, None] * s_ * s_ - a[gl, None], 2), w_)
     slow = ~cf & ~gl
     for ai, bi in set(zip(a[slow].tolist(), b[slow].tolist(), strict=True)):
         m = slow & (a == ai) & (b == bi)
@@ -735,12 +742,12 @@ def _t_sd(x, X, lam, b, p):
         v = z / bm
         s1 = _sqrt_1_iy(v, -1.0)
         zeta = e4 * np.sqrt(v) / (cm * s1)
-        ray[m] = (0.5j / c[m]) * ((np.arctan(zeta) / zeta / s1) @ w) / beta[m]
+        ray[m] = (0.5j / c[m]) * _wsum(np.arctan(zeta) / zeta / s1, w) / beta[m]
         z2, w2 = _lag_gen(n, 0.5)
         y = z2 / bm
         s2 = _sqrt_1_iy(y, 1.0)
         wv = cm * np.conj(e4) * np.sqrt(y) / s2
-        path[m] = ((np.arctan(wv) / wv / (1.0 + 1j * y)) @ w2) * beta[m] ** -1.5
+        path[m] = _wsum(np.arctan(wv) / wv / (1.0 + 1j * y), w2) * beta[m] ** -1.5
     path *= 0.5j * np.exp(1j * beta) * c * np.conj(e4)
     R = 0.25 * np.pi * e4 * np.sqrt(np.pi / beta) - ray - path
     return x / (1j * b) * (R / (c * p) - _Fn(lam * X, 0) * _e_p(p))
