@@ -440,3 +440,26 @@ def test_batch_messages_are_kept_sparse_and_old_blocks_still_read():
     new = {"omega": np.zeros((3, 1, 3)), "error_index": np.array([1]), "error_message": np.array(["sample 1: x"])}
     old = {"omega": np.zeros((3, 1, 3)), "errors": np.array(["", "sample 1: x", ""])}
     assert _block_errors(new) == _block_errors(old) == ["", "sample 1: x", ""]
+
+
+def test_batch_fingerprint_sees_every_element():
+    # numpy's repr abbreviates past 1,000 elements: arrays differing only inside shared a fingerprint, so a
+    # resumed out_dir could hand one run's blocks to another
+    from rigidspin.batch import _fingerprint
+
+    a = np.zeros((2000, 3))
+    b = a.copy()
+    b[1000, 1] = 1e-9
+    assert _fingerprint("batch", ("inertia", a)) != _fingerprint("batch", ("inertia", b))
+    assert _fingerprint("batch", ("inertia", a)) == _fingerprint("batch", ("inertia", a.copy()))
+
+
+def test_resumed_batch_refuses_blocks_of_other_inputs(tmp_path):
+    c = rigidspin.example("romano-theorem5")
+    rng = np.random.default_rng(4)
+    w0 = c.omega0 + [0.01, 0.01, 0.1] * rng.normal(size=(2400, 3))
+    rigidspin.solve_batch(c, "exact", t=c.t[-1:], omega0=w0, block=1200, out_dir=tmp_path)
+    w1 = w0.copy()
+    w1[1500, 0] += 1e-3  # a change that numpy's abbreviated repr does not show
+    with pytest.raises(rigidspin.CaseError, match="is from another run"):
+        rigidspin.solve_batch(c, "exact", t=c.t[-1:], omega0=w1, block=1200, out_dir=tmp_path)

@@ -594,13 +594,25 @@ def _prepare(case: Case, method: str | None, t: ArrayLike | None):
 
 
 def _fingerprint(*parts: Any) -> str:
+    """SHA-256 of a run's inputs: arrays by their bytes, wherever they sit (inside tuples and lists too), the rest
+    by repr. (The (name, array) pairs of solve_batch's inputs were hashed by repr, which numpy abbreviates past
+    1,000 elements: two runs differing only inside their arrays shared a fingerprint, so a resumed out_dir could
+    take another run's blocks; and the repr cost 1.2 ms a call.)"""
     h = hashlib.sha256()
-    for p in parts:
+
+    def feed(p: Any) -> None:
         if isinstance(p, np.ndarray):
             h.update(repr((p.dtype.str, p.shape)).encode())
             h.update(np.ascontiguousarray(p).tobytes())
+        elif isinstance(p, tuple | list):
+            h.update(f"<{type(p).__name__} {len(p)}>".encode())
+            for q in p:
+                feed(q)
         else:
             h.update(repr(p).encode())
+
+    for p in parts:
+        feed(p)
     return h.hexdigest()
 
 
