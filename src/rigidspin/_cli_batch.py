@@ -90,7 +90,7 @@ def _cmd_disperse(a: argparse.Namespace) -> int:
         print(f"rigidspin: note: {samples} samples make {n_blocks} block(s) of at most {a.block}: only "
               f"{n_blocks} of the {workers} workers get work; a smaller --block spreads it (and changes the draws)",
               file=sys.stderr)
-    if workers is not None and workers > 1 and n_blocks > 1 and a.final is not None:
+    if workers is not None and workers > 1 and n_blocks > 1:
         from .analytic._common import resolve_engine
 
         if resolve_engine("auto") == "numba":

@@ -175,15 +175,8 @@ class Progress:
         if self._bar is None and self._tty and self.done < self.total:
             ran = self.done - self._resumed  # samples solved in this run, in `elapsed` seconds
             eta = elapsed * (self.total - self.done) / max(ran, 1)
-            if elapsed + eta > self.min_seconds:
-                try:
-                    from tqdm import tqdm
-                except ImportError:
-                    tqdm = None
-                if tqdm is not None:
-                    self._bar = tqdm(total=self.total, initial=self.done, unit=self.label[:-1] or "it",
-                                     file=self.stream, dynamic_ncols=True)
-                    return
+            if elapsed + eta > self.min_seconds and self._open_bar():
+                return
         if self._bar is not None:
             self._bar.update(n)
             if self.done >= self.total:
@@ -205,13 +198,7 @@ class Progress:
         if now - self._t0 < self.min_seconds:
             return
         if self._bar is None and self._tty:
-            try:
-                from tqdm import tqdm
-            except ImportError:
-                tqdm = None
-            if tqdm is not None:
-                self._bar = tqdm(total=self.total, initial=self.done, unit=self.label[:-1] or "it",
-                                 file=self.stream, dynamic_ncols=True)
+            self._open_bar()
         if self._bar is not None:
             self._bar.update(done - self.done)
             self.done = done
@@ -220,6 +207,16 @@ class Progress:
             self._last_line = now
             self.done = done
             print(f"rigidspin: {done}/{self.total} {self.label}, {now - self._t0:.1f} s", file=self.stream)
+
+    def _open_bar(self) -> bool:
+        """Start the tqdm bar at the samples done so far (False where tqdm is not installed)."""
+        try:
+            from tqdm import tqdm
+        except ImportError:
+            return False
+        self._bar = tqdm(total=self.total, initial=self.done, unit=self.label[:-1] or "it", file=self.stream,
+                         dynamic_ncols=True)
+        return True
 
     def close(self) -> None:
         if self._bar is not None:

@@ -117,9 +117,7 @@ _log = logging.getLogger("rigidspin")
 def _integration_cost(case: Case, rtol: float) -> float:
     """Seconds DOP853 at ``rtol`` should take over the case (a short timed run scaled by the revolutions; 0 for
     a short case, or one past the revolution limit, which the integrator refuses itself)."""
-    T = float(case.t[-1])
-    revs = numerical.rate_bound(case.inertia, case.omega0, _torque_norm(case), T) * T / (2 * np.pi)
-    return _verify_cost(case, rtol) if revs <= numerical.MAX_REVOLUTIONS else 0.0
+    return _verify_cost(case, rtol) if _revolutions(case) <= numerical.MAX_REVOLUTIONS else 0.0
 
 
 class _Ticker:
@@ -191,7 +189,9 @@ def _run_numerical(case: Case) -> Trajectory:
     why = f"rtol / 100 = {case.rtol / 100:g}" if case.rtol / 100 >= _RTOL_FLOOR else f"DOP853's floor {_RTOL_FLOOR:g}"
     stopped = ""
     while True:
-        fine = _timed_reference(case, fine_r, runs, est * (coarse_r / fine_r) ** _STEP_GROWTH)
+        # announced from the run before it, as measured (est, the probe's figure, only covers the first)
+        last = runs[-1]
+        fine = _timed_reference(case, fine_r, runs, last["seconds"] * (last["rtol"] / fine_r) ** _STEP_GROWTH)
         bound = _difference_bound(fine, coarse)
         # the difference to a 10x looser run over-estimates the tighter run's error by itself: no safety factor
         missed = _misses(fine, bound, case.rtol, {k: "estimate" for k in bound}, safety=False)
@@ -522,10 +522,16 @@ def _with_euler312(traj: Trajectory) -> Trajectory:
 VERIFY_MAX_SECONDS = 300.0
 
 
+def _revolutions(case: Case) -> float:
+    """Revolutions the body may turn by the last output time, by the rate bound of the integrator."""
+    T = float(case.t[-1])
+    return numerical.rate_bound(case.inertia, case.omega0, _torque_norm(case), T) * T / (2 * np.pi)
+
+
 def _verify_cost(case: Case, rtol: float) -> float:
     """Rough seconds for DOP853 at ``rtol`` over the case: a short timed run scaled by the revolutions."""
     T = float(case.t[-1])
-    revs = numerical.rate_bound(case.inertia, case.omega0, _torque_norm(case), T) * T / (2 * np.pi)
+    revs = _revolutions(case)
     if revs <= 20:
         return 0.0
     t_probe = T * 10 / revs

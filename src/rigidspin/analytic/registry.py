@@ -343,12 +343,13 @@ def _beck_attitude_velocity(case: Case):
 
 def _spinup_trajectory(case: Case, method: str, solution: str, omega, bound, bound_kind: str) -> Trajectory:
     R_NB, vel, angles, in_N, warns, att_est, vel_est = _beck_attitude_velocity(case)
-    # the assumptions that fail (not the labelling note): where one does, auto accepts no error estimate
-    tl = list(spinup.validity_warnings(case.t, case.inertia, case.torque_at_zero, case.omega0, informational=False))
-    # per part: T&L's spin-up assumptions hold up every part (the attitude is driven by the spin-up model's
-    # rates), Beck & Longuski's small angles only the attitude and the velocity
+    checks = spinup.validity_checks(case.t, case.inertia, case.torque_at_zero, case.omega0)
+    # the assumptions that fail (not the advice): where one does, auto accepts no error estimate; per part,
+    # T&L's spin-up assumptions hold up every part (the attitude is driven by the spin-up model's rates),
+    # Beck & Longuski's small angles only the attitude and the velocity
+    tl = [text for text, assumption in checks if assumption]
     validity = {"omega": tl, "attitude": tl + list(warns), "velocity": tl + list(warns)}
-    warns = list(spinup.validity_warnings(case.t, case.inertia, case.torque_at_zero, case.omega0)) + warns
+    warns = [text for text, _ in checks] + warns
     exact_parts: tuple[str, ...] = ()
     if method == "zero-order" and _is_axisymmetric(case):
         exact_parts = ("omega",)  # T&L Eq. 6 is exact for I1 = I2

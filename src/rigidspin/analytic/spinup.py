@@ -68,6 +68,7 @@ __all__ = [
     "zero_order_error_bound",
     "first_order_error_estimate",
     "validity_warnings",
+    "validity_checks",
     "validity_mask",
     "FRESNEL_E_MAX",
 ]
@@ -818,55 +819,66 @@ def validity_warnings(
     ValueError
         Where no formula is defined (see :func:`spinup_parameters`).
     """
+    return [text for text, assumption in validity_checks(t, inertia, torque, omega0) if informational or assumption]
+
+
+def validity_checks(t: ArrayLike, inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike) -> list[tuple[str, bool]]:
+    """:func:`validity_warnings` as ``(sentence, failed assumption)`` pairs, from one pass: the sentences with
+    ``informational=True`` are all of them, those with ``informational=False`` the pairs marked True."""
     t1, _ = as_times(t, nonnegative=True)
     p = spinup_parameters(inertia, torque, omega0)
     I, M, w0 = _as_inputs(inertia, torque, omega0)
     I1, I2, I3 = I
     M1, M2, M3 = M
     T = float(t1.max()) if t1.size else 0.0
-    out: list[str] = []
-    if not (I3 > I1 >= I2) and (informational or p.sk < 0):
-        out.append(
+    out: list[tuple[str, bool]] = []
+
+    def add(text: str, assumption: bool = True) -> None:
+        out.append((text, bool(assumption)))
+
+    if not (I3 > I1 >= I2):
+        add(
             f"T&L assume I3 > I1 >= I2 (spin about the axis of largest inertia); got "
             f"I = ({I1:g}, {I2:g}, {I3:g}) kg m^2"
             + (" (axis 3 is the axis of least inertia: the zero order is still the exact "
                "solution of the spin-up model; the first-order forms are extended there by "
                "this library, not by the paper)."
-               if p.sk < 0 else ".")
+               if p.sk < 0 else "."),
+            p.sk < 0,  # the minor axis fails an assumption; I1 < I2 with I3 largest is only a labelling
         )
     if M1**2 + M2**2 > M3**2:
-        out.append(
+        add(
             f"spin-up condition (T&L Eq. 2) violated: M1^2 + M2^2 = {M1**2 + M2**2:.4g} > "
             f"M3^2 = {M3**2:.4g} N^2 m^2 (torque more than 45 deg from axis 3)."
         )
     h12 = (I1 * w0[0]) ** 2 + (I2 * w0[1]) ** 2
     h3 = (I3 * w0[2]) ** 2
     if h12 > h3:
-        out.append(
+        add(
             f"spin-up condition (T&L Eq. 2) violated: I1^2 w1(0)^2 + I2^2 w2(0)^2 = {h12:.4g} > "
             f"I3^2 w3(0)^2 = {h3:.4g} (kg m^2/s)^2 (angular momentum more than 45 deg from axis 3)."
         )
     if M3 == 0:
-        out.append("M3 = 0: no spin-up; the zero order is the exact M3 = 0 limit of the "
+        add("M3 = 0: no spin-up; the zero order is the exact M3 = 0 limit of the "
                    "spin-up model; the first-order solutions are undefined.")
     elif w0[2] == 0:
-        out.append("omega_3(0) = 0: rho_0 is infinite and the first-order solutions are "
+        add("omega_3(0) = 0: rho_0 is infinite and the first-order solutions are "
                    "undefined (they divide by tau0).")
     elif np.sign(M3) != np.sign(w0[2]):
-        out.append(
+        add(
             f"spin-down: sgn(M3) = {np.sign(M3):+.0f} differs from sgn(omega_3(0)) = "
             f"{np.sign(w0[2]):+.0f} (T&L treat spin-up; Sec. 5 says the solution holds for "
             "spin-down while omega_1(0), omega_2(0) are small and omega_3 keeps its sign)."
         )
     if np.isfinite(p.rho0) and p.rho0 > 0.1:
-        out.append(
+        add(
             f"rho_0 = sqrt(M1^2 + M2^2)/(I3 omega_3(0)^2) = {p.rho0:.3g} rad is not small "
             "(T&L Sec. 2 assume rho_0 << 1; threshold used here 0.1 rad)."
         )
     if M3 != 0:
         tau_end = w0[2] + M3 / I3 * T
         if w0[2] != 0 and np.sign(tau_end) != np.sign(w0[2]):
-            out.append(
+            add(
                 f"omega_3^0 = {w0[2]:g} + ({M3 / I3:.4g}) t passes through zero at t = "
                 f"{-w0[2] * I3 / M3:.4g} s, within [0, {T:g}] s: the first-order solutions are "
                 "undefined and the zero order (exact for the spin-up model) may be far from "
@@ -877,18 +889,19 @@ def validity_warnings(
             if tau_min > 0:
                 small = 1.0 / (abs(p.rho) * tau_min**2)
                 if small > 0.1:
-                    out.append(
+                    add(
                         f"1/(|rho| tau^2) reaches {small:.3g} (> 0.1) at |omega_3^0| = "
                         f"{tau_min:.4g} rad/s: the asymptotic Fresnel expansion (T&L Eq. 13) "
                         "behind the first-order terms is inaccurate."
                     )
-    if I1 != I2 and informational:
+    if I1 != I2:
         g0 = abs((I1 - I2) / I3 * w0[0] * w0[1])
         if g0 > 0.1 * abs(M3 / I3) and g0 > 0:
-            out.append(
+            add(
                 f"asymmetric body (e = (I1-I2)/I3 = {p.e:.3g}) with transverse initial rates: the "
                 f"neglected term of T&L Eq. 7 is g(0) = {g0:.3g} rad/s^2 vs M3/I3 = "
-                f"{abs(M3 / I3):.3g} rad/s^2; the zero order degrades quickly (use the first-order method)."
+                f"{abs(M3 / I3):.3g} rad/s^2; the zero order degrades quickly (use the first-order method).",
+                False,  # advice: the first order and the attitude estimate account for this term
             )
     return out
 
