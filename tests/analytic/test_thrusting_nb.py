@@ -474,3 +474,74 @@ def test_series_rows_skip_the_fresnel_velocity(monkeypatch):
     seen.clear()
     thrusting.velocity(T[0], I[0], M[0], f[0], m[0], w0[0])
     assert seen == []
+
+
+# ----------------------------------------------------------------------------
+# trajectories: one case at many times (thrusting.angles_and_velocity, error_estimates, engine="numba")
+# ----------------------------------------------------------------------------
+def _assert_equal_trajectory(k, T, I, M, w0, f, m, e0, v0, vz, n=60):
+    t = np.linspace(0.0, T, n)
+    a_ang, a_v = thrusting.angles_and_velocity(t, I, M, w0, e0, f, m, v0, vz=vz, engine="numba")
+    b_ang, b_v = thrusting.angles_and_velocity(t, I, M, w0, e0, f, m, v0, vz=vz, engine="numpy")
+    assert np.abs(a_ang - b_ang).max() <= ANGLE_RAD, k
+    scale = np.linalg.norm(f) * T / m
+    assert np.abs(a_v - b_v).max() <= VEL_REL * scale, k
+
+
+def test_trajectory_sweep_equals_numpy_path():
+    """The compiled trajectory (constants at tau0 once, the times on numba's threads) against the numpy path,
+    on the sweep's cases at 60 times each; its omega against spinup.zero_order; and the cases it covers."""
+    from rigidspin.analytic import spinup
+
+    rng = np.random.default_rng(20261223)
+    T, I, M, w0, f, m, e0, v0 = _sweep(rng, 40)
+    covered = 0
+    for k in range(len(T)):
+        vz = "full" if k % 2 == 0 else "eq85"
+        _assert_equal_trajectory(k, T[k], I[k], M[k], w0[k], f[k], m[k], e0[k], v0[k], vz)
+        t = np.linspace(0.0, T[k], 60)
+        r = nb.trajectory(t, I[k], M[k], w0[k], e0[k], f[k], m[k], v0[k], vz=vz)
+        if r is not None:
+            covered += 1
+            w = spinup.zero_order(t, I[k], M[k], w0[k])
+            assert np.abs(r[0] - w).max() <= OMEGA_REL * np.abs(w).max(), k
+    assert covered >= 25  # the rest: series horizons (spin-down rows) and growing quadratures, numpy's
+
+
+def test_trajectory_series_horizon_falls_back():
+    """A horizon whose phase stays below the start's is the numpy path's step series: the kernel declines the
+    whole trajectory (the choice is per case, by the last time) and angles_and_velocity gives numpy's values."""
+    rng = np.random.default_rng(5)
+    T, I, M, w0 = _taylor_rows(rng, 4)
+    for k in range(4):
+        t = np.linspace(0.0, T[k], 30)
+        assert nb.trajectory(t, I[k], M[k], w0[k], np.zeros(3), (1.0, 2.0, 3.0), 100.0, np.zeros(3)) is None
+        _assert_equal_trajectory(k, T[k], I[k], M[k], w0[k], np.array([1.0, 2.0, 3.0]), 100.0, np.zeros(3),
+                                 np.zeros(3), "full", n=30)
+
+
+def test_compiled_error_estimates_equal_numpy():
+    """error_estimates on the compiled kernel (the model on the grid, the rates and scipy's cumulative Simpson
+    rule in numba) against attitude_error_estimate and velocity_error_estimate on the numpy path."""
+    rng = np.random.default_rng(17)
+    T, I, M, w0, f, m, e0, v0 = _sweep(rng, 16)
+    for k in range(len(T)):
+        vz = "full" if k % 2 == 0 else "eq85"
+        t = np.linspace(0.0, T[k], 40)
+        att, vel = thrusting.error_estimates(t, I[k], M[k], w0[k], e0[k], f[k], m[k], vz=vz, engine="numba")
+        att0 = thrusting.attitude_error_estimate(t, I[k], M[k], w0[k], e0[k], engine="numpy")
+        vel0 = thrusting.velocity_error_estimate(t, I[k], M[k], w0[k], e0[k], f[k], m[k], vz=vz, engine="numpy")
+        assert np.abs(att - att0).max() <= 1e-12 * max(att0.max(), 1e-300), k
+        assert np.abs(vel - vel0).max() <= 1e-12 * max(vel0.max(), 1e-300), k
+
+
+def test_cumulative_simpson_is_scipys():
+    from scipy.integrate import cumulative_simpson
+
+    rng = np.random.default_rng(2)
+    for n in (3, 4, 5, 8, 257, 258):
+        y = rng.normal(size=n)
+        out = np.empty(n)
+        nb._cum_simpson(y, out)
+        ref = cumulative_simpson(y, dx=1.0, initial=0.0)
+        assert np.abs(out - ref).max() <= 4e-16 * np.abs(ref).max() * n, n

@@ -66,7 +66,7 @@ try:
 except ImportError:  # optional extra "fast": the numpy path is used without it
     numba = None
 
-__all__ = ["available", "final_state_batch"]
+__all__ = ["available", "final_state_batch", "trajectory"]
 
 _AVAILABLE: bool | None = None
 _LOCK = PARALLEL_LOCK  # shared by every compiled kernel
@@ -799,27 +799,52 @@ def _chirp_int_j0_pair(x, lam, a1, b1, a2, b2, tab):
 # one case: thrusting._params_arr, _taylor_mask, _core_arr, _velocity_arr; spinup.zero_order_batch
 # ----------------------------------------------------------------------------
 @_jit
-def _taylor(t, lam, tau0, mu, kappa):
-    """``thrusting._taylor_mask`` at one (t, case): True where the numpy path takes the step series."""
+def _series_horizon(t, lam, tau0, mu, kappa):
+    """``thrusting._taylor_mask``'s horizon test: the phase the horizon t adds is at most the start's."""
     nl = max(abs(mu), abs(kappa))
     phi0 = 0.5 * nl * tau0 * tau0
     hi = tau0 + t / lam
     lo_, hi_ = min(tau0, hi), max(tau0, hi)
     ia = 0.5 * abs(hi_ * hi_ - lo_ * lo_) if lo_ * hi_ >= 0 else 0.5 * (lo_ * lo_ + hi_ * hi_)
     psi = nl * ia
+    return psi <= phi0
+
+
+@_jit
+def _taylor(t, lam, tau0, mu, kappa):
+    """``thrusting._taylor_mask`` at one (t, case): True where the numpy path takes the step series."""
     nu = max(abs(mu), abs(kappa)) / abs(lam)
     wmax = max(abs(tau0), abs(tau0 + t / lam))
     need = nu * wmax * t / 2.0 + math.sqrt(0.5 * nu / (abs(lam) * 2.0)) * t
     n = max(1.0, math.ceil(need))
-    return psi <= phi0 and n <= 65536.0 and math.isfinite(t)
+    return _series_horizon(t, lam, tau0, mu, kappa) and n <= 65536.0 and math.isfinite(t)
+
+
+# The constants of one case, shared by all its output times: float64 slots of a scratch array ``c``
+# (complex values as (real, imaginary) pairs); :func:`_params_nb` fills the parameters of Eqs. 5-8, 24,
+# 31, 36, :func:`_start` the values at tau0 (the lower ends of every two-point difference), and
+# :func:`_point` evaluates one time from them.
+_P_LAM, _P_RHO, _P_MU, _P_KAP, _P_K1, _P_K2, _P_SX, _P_SY, _P_TAU0, _P_MIZ, _P_RZ, _P_Q = range(12)
+(_C_F, _C_OM0, _C_A1, _C_CPHI, _C_JM0, _C_JK0, _C_IM0, _C_IK0, _C_FH, _C_OH, _C_A0, _C_E0, _C_PH0, _C_IL0,
+ _C_I1M0, _C_I1K0, _C_NM0, _C_NK0, _C_SM0, _C_SK0, _C_TM0, _C_TK0) = range(12, 56, 2)
+_N_CONST = 56
+
+
+@_jit_inline
+def _cget(c, i):
+    return complex(c[i], c[i + 1])
+
+
+@_jit_inline
+def _cset(c, i, z):
+    c[i] = z.real
+    c[i + 1] = z.imag
 
 
 @_jit
-def _case(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out):
-    """One case into ``out`` (omega 0:3, euler312 3:6, velocity 6:9); returns False if not covered."""
-    Ix, Iy, Iz = I[0], I[1], I[2]
-    Mx, My, Mz = M[0], M[1], M[2]
-    for v in (Ix, Iy, Iz, Mx, My, Mz, w0[0], w0[1], w0[2], e0[0], e0[1], e0[2], t):
+def _inputs_ok(I, M, w0, e0, v0, fb, m, has_v):
+    """The checks of ``thrusting._params_arr`` and ``final_state_batch`` on one case's inputs (time apart)."""
+    for v in (I[0], I[1], I[2], M[0], M[1], M[2], w0[0], w0[1], w0[2], e0[0], e0[1], e0[2]):
         if not math.isfinite(v):
             return False
     if has_v:
@@ -828,8 +853,14 @@ def _case(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out):
                 return False
         if not m > 0:
             return False
-    if not (Ix > 0 and Iy > 0 and Iz > 0) or Mz == 0.0 or not t >= 0:
-        return False
+    return I[0] > 0 and I[1] > 0 and I[2] > 0 and M[2] != 0.0
+
+
+@_jit
+def _params_nb(I, M, w0, c):
+    """``thrusting._params_arr`` for one case into ``c``; False where z is the intermediate axis."""
+    Ix, Iy, Iz = I[0], I[1], I[2]
+    Mx, My, Mz = M[0], M[1], M[2]
     kx = (Iz - Iy) / Ix  # Eq. 5b
     ky = (Iz - Ix) / Iy
     if not kx * ky > 0:
@@ -839,54 +870,109 @@ def _case(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out):
     k = sx * sy  # Eq. 5c
     lam = Iz / Mz  # Eq. 24
     rho = sigma * k * lam  # Eq. 7
-    mu = lam + rho  # Eq. 36
-    kappa = lam - rho
-    k1 = 0.5 * (1.0 / sy + 1.0 / sx)  # Eq. 31
-    k2 = 0.5 * (1.0 / sy - 1.0 / sx)
-    F = lam * complex(Mx / Ix * sy, My / Iy * sx)  # Eq. 8 (erratum 5)
-    tau0 = w0[2]
-    if _taylor(t, lam, tau0, mu, kappa):
-        return False
-    tau = tau0 + t / lam  # Eq. 4
+    c[_P_LAM], c[_P_RHO], c[_P_MU], c[_P_KAP] = lam, rho, lam + rho, lam - rho  # Eq. 36
+    c[_P_K1] = 0.5 * (1.0 / sy + 1.0 / sx)  # Eq. 31
+    c[_P_K2] = 0.5 * (1.0 / sy - 1.0 / sx)
+    c[_P_SX], c[_P_SY], c[_P_TAU0] = sx, sy, w0[2]
+    _cset(c, _C_F, lam * complex(Mx / Ix * sy, My / Iy * sx))  # Eq. 8 (erratum 5)
+    # T&L Eqs. 3, 5, 6 (spinup.zero_order_batch, _chirp_solution_arr)
+    c[_P_MIZ] = Mz / Iz
+    rz = sigma * k * Iz / Mz
+    c[_P_RZ] = rz
+    c[_P_Q] = math.sqrt(abs(rz) / math.pi)
+    Fz = complex(sy * Mx / Ix, sx * My / Iy) * Iz / Mz
+    _cset(c, _C_FH, Fz.conjugate() if rz < 0 else Fz)
+    return True
+
+
+@_jit
+def _start(w0, e0, fb, m, has_v, vz_full, tab, c):
+    """The values at tau0 of one case into ``c`` (after :func:`_params_nb`); False if not covered."""
+    lam, rho, mu, kappa, tau0 = c[_P_LAM], c[_P_RHO], c[_P_MU], c[_P_KAP], c[_P_TAU0]
+    F = _cget(c, _C_F)
+    sx, sy = c[_P_SX], c[_P_SY]
     # --- angles (thrusting._core_arr) ---
     Om0 = complex(w0[0] * sy, w0[1] * sx)  # Eq. 5a (erratum 5)
     I0rho = _i0a(tau0, rho, tab)
-    A1 = Om0 * np.exp(-0.5j * rho * tau0 * tau0) - F * I0rho  # Eq. 9 (tau0 != 0 reading)
-    Cphi = complex(e0[0], e0[1]) * np.exp(0.5j * lam * tau0 * tau0)  # Eq. 27 (tau0 != 0 reading)
+    _cset(c, _C_A1, Om0 * np.exp(-0.5j * rho * tau0 * tau0) - F * I0rho)  # Eq. 9 (tau0 != 0 reading)
+    _cset(c, _C_CPHI, complex(e0[0], e0[1]) * np.exp(0.5j * lam * tau0 * tau0))  # Eq. 27 (tau0 != 0 reading)
     Jm0, ok0 = _j0(tau0, mu, rho, tab)
-    Jm1, ok1 = _j0(tau, mu, rho, tab)
     Jk0, ok2 = _j0(tau0, kappa, -rho, tab)
-    Jk1, ok3 = _j0(tau, kappa, -rho, tab)
-    if not (ok0 and ok1 and ok2 and ok3):
+    if not (ok0 and ok2):
         return False
-    im0, im1 = _i0a(tau0, -mu, tab), _i0a(tau, -mu, tab)
-    ik0, ik1 = _i0a(tau0, -kappa, tab), _i0a(tau, -kappa, tab)
+    _cset(c, _C_JM0, Jm0)
+    _cset(c, _C_JK0, Jk0)
+    im0, ik0 = _i0a(tau0, -mu, tab), _i0a(tau0, -kappa, tab)
+    _cset(c, _C_IM0, im0)
+    _cset(c, _C_IK0, ik0)
+    # --- omega (spinup.zero_order_batch): Omega(tau0) conjugated with rz, and the forced term at x0 ---
+    _cset(c, _C_OM0, Om0)
+    _cset(c, _C_OH, Om0.conjugate() if c[_P_RZ] < 0 else Om0)
+    x0 = tau0 * c[_P_Q]
+    _cset(c, _C_A0, _fresnel_tail(x0, tab) * _exp_i_pi_half_sq(x0).conjugate() if x0 != 0 else 0j)
+    _cset(c, _C_E0, _fresnel_e(x0, tab))
+    if has_v:
+        # --- velocity (thrusting._velocity_arr, Eqs. 49-85) ---
+        il0 = _i0a(tau0, -lam, tab)  # Eq. 20
+        _cset(c, _C_IL0, il0)
+        _cset(c, _C_PH0, np.exp(1j * e0[2] - 0.5j * lam * tau0 * tau0))
+        _cset(c, _C_I1M0, tau0 * tau0 * _fn(0.5 * -mu * tau0 * tau0, 1, tab))
+        _cset(c, _C_I1K0, tau0 * tau0 * _fn(0.5 * -kappa * tau0 * tau0, 1, tab))
+        Nm0, Nk0, o0 = _n_integral_pair(tau0, mu, rho, kappa, tab)
+        if not o0:
+            return False
+        _cset(c, _C_NM0, Nm0)
+        _cset(c, _C_NK0, Nk0)
+        if vz_full:
+            Sm0, p1 = _j0(tau0, -lam, -mu, tab)
+            Sk0, p3 = _j0(tau0, -lam, -kappa, tab)
+            Tm0, Tk0, p5 = _chirp_int_j0_pair(tau0, lam, mu, rho, kappa, -rho, tab)
+            if not (p1 and p3 and p5):
+                return False
+            _cset(c, _C_SM0, Sm0)
+            _cset(c, _C_SK0, Sk0)
+            _cset(c, _C_TM0, Tm0)
+            _cset(c, _C_TK0, Tk0)
+    return True
+
+
+@_jit
+def _point(t, e0, v0, fb, m, has_v, vz_full, tab, c, out):
+    """One output time of a case whose constants :func:`_start` wrote into ``c``: ``out`` (omega 0:3,
+    euler312 3:6, velocity 6:9); returns False if not covered."""
+    if not (t >= 0 and math.isfinite(t)):
+        return False
+    lam, rho, mu, kappa, tau0 = c[_P_LAM], c[_P_RHO], c[_P_MU], c[_P_KAP], c[_P_TAU0]
+    k1, k2 = c[_P_K1], c[_P_K2]
+    F, A1, Cphi = _cget(c, _C_F), _cget(c, _C_A1), _cget(c, _C_CPHI)
+    Jm0, Jk0, im0, ik0 = _cget(c, _C_JM0), _cget(c, _C_JK0), _cget(c, _C_IM0), _cget(c, _C_IK0)
+    tau = tau0 + t / lam  # Eq. 4
+    # --- angles (thrusting._core_arr) ---
+    Jm1, ok1 = _j0(tau, mu, rho, tab)
+    Jk1, ok3 = _j0(tau, kappa, -rho, tab)
+    if not (ok1 and ok3):
+        return False
+    im1, ik1 = _i0a(tau, -mu, tab), _i0a(tau, -kappa, tab)
     Iphi1 = A1 * (im1 - im0) + F * (Jm1 - Jm0)  # Eq. 34
     Iphi2 = A1.conjugate() * (ik1 - ik0) + F.conjugate() * (Jk1 - Jk0)  # Eq. 35
     Iphi = k1 * Iphi1 + k2 * Iphi2  # Eq. 30
     phi = np.exp(-0.5j * lam * tau * tau) * (Cphi + lam * Iphi)  # Eq. 27
     phiz = e0[2] + 0.5 * t * ((tau0 + t / lam) + tau0)  # Eq. 23
     # --- omega (spinup.zero_order_batch, _chirp_solution_arr: T&L Eqs. 3, 5, 6) ---
-    a1, a2 = sx, sy
-    G = complex(a2 * Mx / Ix, a1 * My / Iy)
-    rz = sigma * k * Iz / Mz
-    Fz = G * Iz / Mz
-    dtz = Mz / Iz * t
+    a1, a2 = c[_P_SX], c[_P_SY]
+    rz, q = c[_P_RZ], c[_P_Q]
+    dtz = c[_P_MIZ] * t
     r = abs(rz)
-    q = math.sqrt(r / math.pi)
     xz = (tau0 + dtz) * q
     x0 = tau0 * q
-    Fh = Fz.conjugate() if rz < 0 else Fz
-    Oh = Om0.conjugate() if rz < 0 else Om0
     theta = 0.5 * r * dtz * (2.0 * tau0 + dtz)
     e_th = complex(math.cos(theta), math.sin(theta))
     ph = _exp_i_pi_half_sq(xz).conjugate()
     if (np.sign(xz) == np.sign(x0)) and xz != 0 and x0 != 0:
-        A0 = _fresnel_tail(x0, tab) * _exp_i_pi_half_sq(x0).conjugate()
-        forced = _fresnel_tail(xz, tab) * ph - A0 * e_th
+        forced = _fresnel_tail(xz, tab) * ph - _cget(c, _C_A0) * e_th
     else:
-        forced = ph * (_fresnel_e(xz, tab) - _fresnel_e(x0, tab))
-    Omh = e_th * Oh + (Fh / q) * forced  # T&L Eq. 6
+        forced = ph * (_fresnel_e(xz, tab) - _cget(c, _C_E0))
+    Omh = e_th * _cget(c, _C_OH) + (_cget(c, _C_FH) / q) * forced  # T&L Eq. 6
     if rz < 0:
         Omh = Omh.conjugate()
     out[0] = Omh.real / a2  # T&L Eq. 3
@@ -900,20 +986,20 @@ def _case(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out):
         f = complex(fb[0], fb[1])  # Eq. 49
         fz = fb[2]
         dtau = t / lam
-        il0, il1 = _i0a(tau0, -lam, tab), _i0a(tau, -lam, tab)  # Eq. 20
-        ph0 = np.exp(1j * e0[2] - 0.5j * lam * tau0 * tau0)
+        il0, il1 = _cget(c, _C_IL0), _i0a(tau, -lam, tab)  # Eq. 20
+        ph0 = _cget(c, _C_PH0)
         int_ephiz = ph0 * (il1 - il0)  # Eq. 52
         # Eqs. 54-57: int [I0(u; a) - I0(tau0; a)] du, K0(x) = x I0(x) - I1(x)
-        i1m0 = tau0 * tau0 * _fn(0.5 * -mu * tau0 * tau0, 1, tab)
+        i1m0 = _cget(c, _C_I1M0)
         i1m1 = tau * tau * _fn(0.5 * -mu * tau * tau, 1, tab)
-        i1k0 = tau0 * tau0 * _fn(0.5 * -kappa * tau0 * tau0, 1, tab)
+        i1k0 = _cget(c, _C_I1K0)
         i1k1 = tau * tau * _fn(0.5 * -kappa * tau * tau, 1, tab)
         II_mu = ((tau * im1 - i1m1) - (tau0 * im0 - i1m0)) - dtau * im0
         II_ka = ((tau * ik1 - i1k1) - (tau0 * ik0 - i1k0)) - dtau * ik0
         # int [J0(u; a, b) - J0(tau0; a, b)] du, int_0^x J0 = x J0 - N
-        Nm0, Nk0, o0 = _n_integral_pair(tau0, mu, rho, kappa, tab)
+        Nm0, Nk0 = _cget(c, _C_NM0), _cget(c, _C_NK0)
         Nm1, Nk1, o1 = _n_integral_pair(tau, mu, rho, kappa, tab)
-        if not (o0 and o1):
+        if not o1:
             return False
         IJ_mu = ((tau * Jm1 - Nm1) - (tau0 * Jm0 - Nm0)) - dtau * Jm0
         IJ_ka = ((tau * Jk1 - Nk1) - (tau0 * Jk0 - Nk0)) - dtau * Jk0
@@ -923,17 +1009,14 @@ def _case(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out):
         if vz_full:
             E_lam = il1.conjugate() - il0.conjugate()
             Sm1, p0 = _j0(tau, -lam, -mu, tab)
-            Sm0, p1 = _j0(tau0, -lam, -mu, tab)
             Sk1, p2 = _j0(tau, -lam, -kappa, tab)
-            Sk0, p3 = _j0(tau0, -lam, -kappa, tab)
             Tm1, Tk1, p4 = _chirp_int_j0_pair(tau, lam, mu, rho, kappa, -rho, tab)
-            Tm0, Tk0, p5 = _chirp_int_j0_pair(tau0, lam, mu, rho, kappa, -rho, tab)
-            if not (p0 and p1 and p2 and p3 and p4 and p5):
+            if not (p0 and p2 and p4):
                 return False
-            S_mu = (Sm1 - Sm0) - im0 * E_lam  # im0 = I_0(tau0; -mu), ik0 = I_0(tau0; -kappa) (the angles')
-            S_ka = (Sk1 - Sk0) - ik0 * E_lam
-            T_mu = (Tm1 - Tm0) - Jm0 * E_lam
-            T_ka = (Tk1 - Tk0) - Jk0 * E_lam
+            S_mu = (Sm1 - _cget(c, _C_SM0)) - im0 * E_lam  # im0 = I_0(tau0; -mu), ik0 = I_0(tau0; -kappa)
+            S_ka = (Sk1 - _cget(c, _C_SK0)) - ik0 * E_lam
+            T_mu = (Tm1 - _cget(c, _C_TM0)) - Jm0 * E_lam
+            T_ka = (Tk1 - _cget(c, _C_TK0)) - Jk0 * E_lam
             int_e_Iphi = k1 * (A1 * S_mu + F * T_mu) + k2 * (A1.conjugate() * S_ka + F.conjugate() * T_ka)
             Phi = Cphi * E_lam + lam * int_e_Iphi
             # Eq. 84 (dt = lam d tau): v_z = v_z0 - (lam/m) Im(f* Phi) + (f_z/m) t
@@ -947,6 +1030,19 @@ def _case(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out):
         if not math.isfinite(out[i]):
             return False
     return True
+
+
+@_jit
+def _case(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out):
+    """One case into ``out`` (omega 0:3, euler312 3:6, velocity 6:9); returns False if not covered."""
+    if not (_inputs_ok(I, M, w0, e0, v0, fb, m, has_v) and t >= 0 and math.isfinite(t)):
+        return False
+    c = _carray(_stack_f64(56), (56,))  # _N_CONST (the stack size must be a literal)
+    if not _params_nb(I, M, w0, c):
+        return False
+    if _taylor(t, c[_P_LAM], c[_P_TAU0], c[_P_MU], c[_P_KAP]):
+        return False
+    return _start(w0, e0, fb, m, has_v, vz_full, tab, c) and _point(t, e0, v0, fb, m, has_v, vz_full, tab, c, out)
 
 
 @_jit_par
@@ -967,6 +1063,135 @@ def _batch_serial(tf, I, M, w0, e0, v0, fb, ms, has_v, vz_full, tab, out, status
     for k in range(tf.shape[0]):
         ok = _case(tf[k], I[k], M[k], w0[k], e0[k], v0[k], fb[k], ms[k], has_v, vz_full, tab, out[k])
         status[k] = 0 if ok else 1
+
+
+@_jit_par
+def _trajectory(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out, status):
+    """One case at the times ``t`` (N,): its constants once (:func:`_params_nb`, :func:`_start`), then
+    every time by :func:`_point` on numba's threads (each time computed alone: no reduction across times).
+    ``status[i]`` 1 where the numpy path must compute time i; every entry 1 where the case itself is not
+    covered (bad input, a constant not covered, or a horizon the numpy path gives the step series: its
+    choice is made per case by the last time, ``thrusting._taylor_mask``)."""
+    n = t.shape[0]
+    for i in range(n):
+        status[i] = 1
+    if not _inputs_ok(I, M, w0, e0, v0, fb, m, has_v):
+        return
+    c = np.empty(_N_CONST)
+    if not _params_nb(I, M, w0, c):
+        return
+    t_end = 0.0
+    for i in range(n):
+        if math.isfinite(t[i]) and t[i] > t_end:
+            t_end = t[i]
+    if _series_horizon(t_end, c[_P_LAM], c[_P_TAU0], c[_P_MU], c[_P_KAP]):
+        return
+    if not _start(w0, e0, fb, m, has_v, vz_full, tab, c):
+        return
+    for i in _prange(n):
+        status[i] = 0 if _point(t[i], e0, v0, fb, m, has_v, vz_full, tab, c, out[i]) else 1
+
+
+def trajectory(t, inertia, torque, omega0, euler0, force=None, mass=None, v0=None, *, vz: str = "full"):
+    """One case at many times, compiled: ``(omega (N, 3), euler312 (N, 3), velocity (N, 3) or None)``, or
+    None where any time is not covered (the caller then takes the numpy path for the whole trajectory).
+
+    The same values as ``thrusting.angles_and_velocity`` (``fresnel="exact"``) and ``spinup.zero_order``
+    to round-off (tests/analytic/test_thrusting_nb.py); the inputs are validated by the caller."""
+    tt = kernel_array(np.asarray(t, dtype=float).reshape(-1))
+    has_v = force is not None
+    vec = [kernel_array(np.asarray(a, dtype=float).reshape(3)) for a in (
+        inertia, torque, omega0, euler0, np.zeros(3) if v0 is None else v0, np.zeros(3) if force is None else force)]
+    out = np.full((tt.shape[0], 9), np.nan)
+    status = np.ones(tt.shape[0], dtype=np.int8)
+    with _LOCK:
+        _trajectory(tt, *vec, float(mass) if has_v else 1.0, has_v, vz == "full", _tables(), out, status)
+    if np.any(status != 0):
+        return None
+    return out[:, 0:3], out[:, 3:6], (out[:, 6:9] if has_v else None)
+
+
+@_jit_inline
+def _cum_simpson(y, out):
+    """``scipy.integrate.cumulative_simpson(y, dx=1.0, initial=0.0)`` for one row (n >= 3), in its own order:
+    the integral over [x_i, x_i+1] from the parabola through x_i..x_i+2 for even i, through x_i-1..x_i+1 for
+    odd i and for the last interval (Cartwright's Eq. 10, scipy's ``_cumulatively_sum_simpson_integrals``),
+    then summed cumulatively."""
+    n = y.shape[0]
+    d = 1.0
+    acc = 0.0
+    out[0] = 0.0
+    for i in range(n - 1):
+        if i % 2 == 0 and i < n - 2:
+            v = d / 3 * (5 * y[i] / 4 + 2 * y[i + 1] - y[i + 2] / 4)
+        else:
+            v = d / 3 * (5 * y[i + 1] / 4 + 2 * y[i] - y[i - 1] / 4)
+        acc += v
+        out[i + 1] = acc
+
+
+@_jit
+def _drift_sums(pts, h, I, fm, has_v, eq85, drift, dv):
+    """``thrusting._drift_arr`` and ``_vel_drift_arr`` from the model's states ``pts`` (n, 9: omega,
+    euler312) on a uniform grid of step ``h`` > 0 (n >= 3): the phi_z drift (n,) and the velocity error
+    (n, 3) into ``drift``, ``dv``; the same rates, in the same order, and the same cumulative Simpson rule."""
+    n = pts.shape[0]
+    Ix, Iy, Iz = I[0], I[1], I[2]
+    y = np.empty(n)
+    tmp = np.empty(n)
+    # dropped terms of Eq. 21 (phi_z rate) and of Eq. 1c (integrated once into omega_z)
+    for i in range(n):
+        y[i] = (Ix - Iy) * pts[i, 0] * pts[i, 1] / Iz
+    _cum_simpson(y, tmp)
+    for i in range(n):
+        ax, ay = pts[i, 3], pts[i, 4]
+        y[i] = (pts[i, 2] * (ax ** 2 - ay ** 2) / 2 - pts[i, 0] * ay) + tmp[i] * h
+    _cum_simpson(y, drift)
+    for i in range(n):
+        drift[i] *= h
+    if not has_v:
+        return
+    fx, fy, fz = fm[0], fm[1], fm[2]
+    r = np.empty((3, n))
+    for i in range(n):
+        px, py, pz = pts[i, 3], pts[i, 4], pts[i, 5]
+        cx, sx, cy, sy, cz, sz = math.cos(px), math.sin(px), math.cos(py), math.sin(py), math.cos(pz), math.sin(pz)
+        # R_NB f with R_NB = Rz(phi_z) Rx(phi_x) Ry(phi_y) (Eq. 47), applied right to left
+        b0, b2 = cy * fx + sy * fz, -sy * fx + cy * fz
+        b1, b2 = cx * fy - sx * b2, sx * fy + cx * b2
+        r0, r1 = cz * b0 - sz * b1, sz * b0 + cz * b1
+        # A f with the linearised matrix of Eq. 48; the axial row of Eq. 48 or of Eq. 85
+        a0 = cz * fx - sz * fy + (py * cz + px * sz) * fz
+        a1 = sz * fx + cz * fy + (py * sz - px * cz) * fz
+        a2 = fz if eq85 else -py * fx + px * fy + fz
+        r[0, i] = r0 - a0 - drift[i] * r1
+        r[1, i] = r1 - a1 + drift[i] * r0
+        r[2, i] = b2 - a2
+    for j in range(3):
+        _cum_simpson(r[j], tmp)
+        for i in range(n):
+            dv[i, j] = tmp[i] * h
+
+
+def drift(g, inertia, torque, omega0, euler0, force=None, mass=None, *, vz: str = "full"):
+    """``thrusting._vel_drift_arr`` (with a force) or ``_drift_arr`` for one case on its uniform estimate grid
+    ``g`` (n,) from 0, compiled: ``(drift (n,), dv (n, 3) or None)``, or None where the kernel does not cover
+    a grid point (the caller then takes the numpy path)."""
+    g = kernel_array(np.asarray(g, dtype=float).reshape(-1))
+    n = g.shape[0]
+    if n < 3 or not g[1] > g[0]:
+        return None
+    r = trajectory(g, inertia, torque, omega0, euler0)
+    if r is None:
+        return None
+    pts = np.concatenate(r[:2], axis=1)
+    has_v = force is not None
+    fm = (np.zeros(3) if force is None else np.asarray(force, dtype=float).reshape(3) / float(mass))
+    out_d = np.empty(n)
+    out_v = np.empty((n, 3))
+    _drift_sums(pts, float(g[1] - g[0]), kernel_array(np.asarray(inertia, dtype=float).reshape(3)),
+                kernel_array(fm), has_v, vz == "eq85", out_d, out_v)
+    return out_d, (out_v if has_v else None)
 
 
 # ----------------------------------------------------------------------------

@@ -312,10 +312,17 @@ def _beck_attitude_velocity(case: Case):
     """R_NB (N,3,3), velocity (N,3) or None, angles, warnings from Beck & Longuski."""
     M = case.torque_at_zero
     e0, R_frame = _beck_frame(case)
-    # Beck & Longuski Eqs. 23-45 (angles) and, with a force, Eqs. 50-85 (velocity)
-    angles, vp = thrusting.angles_and_velocity(case.t, case.inertia, M, case.omega0, e0, case.force_body,
-                                               case.mass, R_frame.T @ case.v0,
-                                               fresnel=case.fresnel, vz=case.axial_velocity)
+    # Beck & Longuski Eqs. 23-45 (angles) and, with a force, Eqs. 50-85 (velocity); the compiled kernel gives the
+    # zero-order omega (T&L Eq. 6) of the same times with them
+    w_model = None
+    r = thrusting._compiled_trajectory(case.t, case.inertia, M, case.omega0, e0, case.force_body, case.mass,
+                                       R_frame.T @ case.v0, case.fresnel, case.axial_velocity, "auto")
+    if r is not None:
+        w_model, angles, vp = r
+    else:
+        angles, vp = thrusting.angles_and_velocity(case.t, case.inertia, M, case.omega0, e0, case.force_body,
+                                                   case.mass, R_frame.T @ case.v0,
+                                                   fresnel=case.fresnel, vz=case.axial_velocity, engine="numpy")
     # as for the exact solutions: past 2**52 rad of phi_z (Eq. 23) one rounding step of t turns the body ~1 rad
     big = float(np.max(np.abs(angles[:, 2]), initial=0.0))
     if not big < MAX_PHASE:
@@ -323,10 +330,10 @@ def _beck_attitude_velocity(case: Case):
     R_NB = R_frame @ dcm_from_euler312(angles)  # Beck & Longuski Eq. 47
     vel = None if vp is None else vp @ R_frame.T
     warns = list(thrusting.small_angle_warnings(angles))
-    att_est = thrusting.attitude_error_estimate(case.t, case.inertia, M, case.omega0, e0)
-    # |delta v| is a norm, the same in the frame N' of the angles and in N
-    vel_est = None if vel is None else thrusting.velocity_error_estimate(
-        case.t, case.inertia, M, case.omega0, e0, case.force_body, case.mass, vz=case.axial_velocity)
+    # |delta v| is a norm, the same in the frame N' of the angles and in N; both estimates from one grid
+    att_est, vel_est = thrusting.error_estimates(case.t, case.inertia, M, case.omega0, e0,
+                                                 None if vel is None else case.force_body, case.mass,
+                                                 vz=case.axial_velocity)
     if case.fresnel != "exact":
         # the estimates are those of the exact-Fresnel solution; Boersma's approximation (Beck & Longuski
         # Eqs. 58-61) adds its own difference to them (triangle inequality): a figure belongs to the variant
@@ -338,11 +345,12 @@ def _beck_attitude_velocity(case: Case):
         if vel_est is not None:
             vel_est = vel_est + np.linalg.norm(vp - vp_ex, axis=-1)
     in_N = case.euler312_0 is not None or np.array_equal(case.R0, np.eye(3))
-    return R_NB, vel, angles, in_N, warns, att_est, vel_est
+    return R_NB, vel, angles, in_N, warns, att_est, vel_est, w_model
 
 
-def _spinup_trajectory(case: Case, method: str, solution: str, omega, bound, bound_kind: str) -> Trajectory:
-    R_NB, vel, angles, in_N, warns, att_est, vel_est = _beck_attitude_velocity(case)
+def _spinup_trajectory(case: Case, method: str, solution: str, omega, bound, bound_kind: str,
+                       beck=None) -> Trajectory:
+    R_NB, vel, angles, in_N, warns, att_est, vel_est, _w = _beck_attitude_velocity(case) if beck is None else beck
     checks = spinup.validity_checks(case.t, case.inertia, case.torque_at_zero, case.omega0)
     # the assumptions that fail (not the advice): where one does, auto accepts no error estimate; per part,
     # T&L's spin-up assumptions hold up every part (the attitude is driven by the spin-up model's rates),
@@ -412,9 +420,11 @@ _COR41 = "bound, Tsiotras & Longuski Cor. 4.1 (capped by |H0| + |M| t, their Lem
 
 
 def _run_zero_order(case: Case) -> Trajectory:
-    omega = spinup.zero_order(*_args(case))  # T&L Eq. 6 (= Beck & Longuski Eq. 9)
+    beck = _beck_attitude_velocity(case)
+    # T&L Eq. 6 (= Beck & Longuski Eq. 9): from the compiled kernel with the angles where it ran
+    omega = beck[-1] if beck[-1] is not None else spinup.zero_order(*_args(case))
     bound = _capped_bound(spinup.zero_order_error_bound(*_args(case)), *_args(case), omega)  # T&L Cor. 4.1
-    return _spinup_trajectory(case, "zero-order", "tsiotras1996.zero_order+beck1994", omega, bound, _COR41)
+    return _spinup_trajectory(case, "zero-order", "tsiotras1996.zero_order+beck1994", omega, bound, _COR41, beck)
 
 
 def _run_first_order(case: Case) -> Trajectory:

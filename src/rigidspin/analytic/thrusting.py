@@ -57,7 +57,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..rotations import dcm_from_euler312, rotation_angle_between
 from ..special.chirp import _Fn, chirp_int_j0_array, j0_array, n_integral_array
 from ..special.fresnel import fresnel_e, fresnel_e_boersma
-from ._common import as_times
+from ._common import as_times, resolve_engine
 from .spinup import zero_order, zero_order_batch
 
 __all__ = [
@@ -507,6 +507,7 @@ def euler_angles(
     euler0: ArrayLike = (0.0, 0.0, 0.0),
     *,
     fresnel: str = "exact",
+    engine: str = "auto",
 ) -> NDArray[np.float64]:
     """Small-angle 3-1-2 Euler angles (Beck & Longuski Eqs. 23-45).
 
@@ -527,6 +528,8 @@ def euler_angles(
     fresnel : {"exact", "boersma"}
         Fresnel integral for the ``I_0`` terms: exact, or Boersma's
         approximation (Eqs. 58-61, ~1e-9) for fidelity to the paper.
+    engine : {"auto", "numpy", "numba"}
+        As in :func:`angles_and_velocity`.
 
     Returns
     -------
@@ -545,8 +548,12 @@ def euler_angles(
     with :func:`small_angle_warnings`.
     """
     tt, scalar = as_times(t)
-    c = _core(tt, inertia, torque, omega0, euler0, fresnel)
-    out = np.stack([c.phi.real, c.phi.imag, c.phiz], axis=-1)[0]
+    r = _compiled_trajectory(tt, inertia, torque, omega0, euler0, None, None, None, fresnel, "full", engine)
+    if r is not None:
+        out = r[1]
+    else:
+        c = _core(tt, inertia, torque, omega0, euler0, fresnel)
+        out = np.stack([c.phi.real, c.phi.imag, c.phiz], axis=-1)[0]
     return out[0] if scalar else out
 
 
@@ -562,6 +569,7 @@ def velocity(
     *,
     fresnel: str = "exact",
     vz: str = "full",
+    engine: str = "auto",
 ) -> NDArray[np.float64]:
     """Inertial velocity of the thrusting spinning body (Beck & Longuski Eqs. 50-85).
 
@@ -583,6 +591,8 @@ def velocity(
         Axial velocity: ``"full"`` keeps the small-angle coupling terms of
         Eq. 84 (``phi`` integrated in closed form); ``"eq85"`` is the
         approximation ``v_z = v_z0 + (f_z/m) t`` of Eq. 85.
+    engine : {"auto", "numpy", "numba"}
+        As in :func:`angles_and_velocity`.
 
     Returns
     -------
@@ -591,8 +601,12 @@ def velocity(
     """
     m = _check_velocity_options(fresnel, vz, mass)
     tt, scalar = as_times(t)
-    c = _core(tt, inertia, torque, omega0, euler0, fresnel, force, m, v0)
-    out = _velocity_arr(c, force, np.array([[m]]), euler0, v0, fresnel, vz)[0]
+    r = _compiled_trajectory(tt, inertia, torque, omega0, euler0, force, m, v0, fresnel, vz, engine)
+    if r is not None:
+        out = r[2]
+    else:
+        c = _core(tt, inertia, torque, omega0, euler0, fresnel, force, m, v0)
+        out = _velocity_arr(c, force, np.array([[m]]), euler0, v0, fresnel, vz)[0]
     return out[0] if scalar else out
 
 
@@ -608,11 +622,19 @@ def angles_and_velocity(
     *,
     fresnel: str = "exact",
     vz: str = "full",
+    engine: str = "auto",
 ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
     """:func:`euler_angles` and :func:`velocity` from one evaluation of their common part.
 
     The velocity integrals (Eqs. 50-85) reuse the angles' constants and ``J_0``
     values (Eqs. 27-35), so asking for both costs less than two calls.
+
+    ``engine``: "numba" evaluates ``fresnel="exact"`` in the compiled trajectory kernel
+    (:func:`._thrusting_nb.trajectory`: the values at the first time, shared by every time, once;
+    the times on numba's threads; equal to the numpy path to round-off, tested), falling back to
+    the numpy path for a trajectory it does not cover (the step series of short horizons, the
+    growing quadratures); "numpy" the vectorised reference; "auto" (default) "numba" where numba
+    imports.
 
     Returns
     -------
@@ -622,12 +644,29 @@ def angles_and_velocity(
     """
     tt, scalar = as_times(t)
     m = None if force is None else _check_velocity_options(fresnel, vz, mass)
+    r = _compiled_trajectory(tt, inertia, torque, omega0, euler0, force, m, v0, fresnel, vz, engine)
+    if r is not None:
+        _w, angles, vel = r
+        return (angles[0], None if vel is None else vel[0]) if scalar else (angles, vel)
     c = _core(tt, inertia, torque, omega0, euler0, fresnel, force, m, v0)
     angles = np.stack([c.phi.real, c.phi.imag, c.phiz], axis=-1)[0]
     vel = None
     if force is not None:
         vel = _velocity_arr(c, force, np.array([[m]]), euler0, v0, fresnel, vz)[0]
     return (angles[0], None if vel is None else vel[0]) if scalar else (angles, vel)
+
+
+def _compiled_trajectory(tt, inertia, torque, omega0, euler0, force, mass, v0, fresnel, vz, engine):
+    """``(omega, angles, velocity)`` of one case at the times ``tt`` from the compiled kernel, or None where it
+    does not apply (numpy engine, Boersma's Fresnel integrals, numba absent, a time it does not cover)."""
+    if fresnel != "exact" or resolve_engine(engine) != "numba":
+        return None
+    _params(inertia, torque, omega0)  # raises ValueError on bad input, as the numpy path
+    from . import _thrusting_nb
+
+    if not _thrusting_nb.available():
+        return None
+    return _thrusting_nb.trajectory(tt, inertia, torque, omega0, euler0, force, mass, v0, vz=vz)
 
 
 def _check_velocity_options(fresnel: str, vz: str, mass) -> float:
@@ -801,6 +840,7 @@ def attitude_error_estimate(
     euler0: ArrayLike = (0.0, 0.0, 0.0),
     *,
     n_grid: int | None = None,
+    engine: str = "auto",
 ) -> NDArray[np.float64]:
     """First-order estimate of the attitude error of the small-angle solution, rad.
 
@@ -831,6 +871,10 @@ def attitude_error_estimate(
     n_grid : int, optional
         Points of the internal grid (default: 3 per radian of nutation phase,
         at least 257; cumulative Simpson rule).
+    engine : {"auto", "numpy", "numba"}
+        Where the model is evaluated on the grid: the compiled trajectory kernel
+        (:mod:`._thrusting_nb`, the same values to round-off) or the numpy path;
+        "auto" the compiled one where numba imports.
 
     Returns
     -------
@@ -847,8 +891,9 @@ def attitude_error_estimate(
         # The estimate integrates the nutation on a grid (3 points per radian); past
         # MAX_ESTIMATE_GRID points its cost would grow with the horizon, so it is not
         # computed there (NaN: unknown), rather than returned under-resolved.
-        return _within_grid(tt, P, scalar, lambda ts: attitude_error_estimate(ts, inertia, torque, omega0, euler0))
-    g, drift = _drift_arr(hi, P, inertia, torque, omega0, euler0, n_grid)
+        return _within_grid(tt, P, scalar, lambda ts: attitude_error_estimate(ts, inertia, torque, omega0, euler0,
+                                                                              engine=engine))
+    g, drift, _dv = _drift_one(hi, P, inertia, torque, omega0, euler0, None, None, n_grid, "full", engine)
     est = np.abs(np.interp(tt, g[0], drift[0]))
     return est[0] if scalar else est
 
@@ -864,6 +909,7 @@ def velocity_error_estimate(
     *,
     n_grid: int | None = None,
     vz: str = "full",
+    engine: str = "auto",
 ) -> NDArray[np.float64]:
     """First-order estimate of the velocity error of the small-angle solution, m/s.
 
@@ -902,6 +948,8 @@ def velocity_error_estimate(
         As in :func:`attitude_error_estimate`.
     vz : {"full", "eq85"}
         The axial-velocity variant whose error is estimated (as in :func:`velocity`).
+    engine : {"auto", "numpy", "numba"}
+        As in :func:`attitude_error_estimate`.
 
     Returns
     -------
@@ -918,11 +966,56 @@ def velocity_error_estimate(
     hi = np.array([float(tt.max()) if tt.size else 0.0])
     if n_grid is None and _grid_size(hi, P) > MAX_ESTIMATE_GRID:
         # as attitude_error_estimate: not computed where its grid would grow past the limit
-        return _within_grid(tt, P, scalar,
-                            lambda ts: velocity_error_estimate(ts, inertia, torque, omega0, euler0, force, m, vz=vz))
-    g, dv, _drift, _c = _vel_drift_arr(hi, P, inertia, torque, omega0, euler0, force, np.array([m]), n_grid, vz=vz)
+        return _within_grid(tt, P, scalar, lambda ts: velocity_error_estimate(ts, inertia, torque, omega0, euler0,
+                                                                              force, m, vz=vz, engine=engine))
+    g, _drift, dv = _drift_one(hi, P, inertia, torque, omega0, euler0, force, m, n_grid, vz, engine)
     est = np.linalg.norm(np.stack([np.interp(tt, g[0], dv[0, :, j]) for j in range(3)], axis=-1), axis=-1)
     return est[0] if scalar else est
+
+
+def error_estimates(
+    t: ArrayLike,
+    inertia: ArrayLike,
+    torque: ArrayLike,
+    omega0: ArrayLike,
+    euler0: ArrayLike,
+    force: ArrayLike | None = None,
+    mass: float | None = None,
+    *,
+    vz: str = "full",
+    engine: str = "auto",
+) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
+    """:func:`attitude_error_estimate` and (with a force) :func:`velocity_error_estimate` from one grid.
+
+    The velocity estimate integrates the attitude estimate's drift on the same grid, so both come
+    from one evaluation of the model there: the same values as the two calls, at the cost of one.
+
+    Returns
+    -------
+    (attitude, velocity)
+        rad and m/s, shape (N,); ``velocity`` None without a force; NaN past the grid limit
+        (``MAX_ESTIMATE_GRID``), as in the two functions.
+    """
+    if force is None:
+        return attitude_error_estimate(t, inertia, torque, omega0, euler0, engine=engine), None
+    tt, scalar = as_times(t)
+    if np.any(tt < 0):
+        raise ValueError("error estimates need times t >= 0")
+    m = _check_velocity_options("exact", vz, mass)
+    _params(inertia, torque, omega0)  # raises ValueError on bad input
+    P, _bad, _msgs = _params_arr(inertia, torque, omega0)
+    hi = np.array([float(tt.max()) if tt.size else 0.0])
+    if _grid_size(hi, P) > MAX_ESTIMATE_GRID:
+        ok = tt <= _horizon_for_grid(P, MAX_ESTIMATE_GRID)
+        att, vel = np.full(tt.shape, np.nan), np.full(tt.shape, np.nan)
+        if np.any(ok):
+            att[ok], vel[ok] = error_estimates(tt[ok], inertia, torque, omega0, euler0, force, m, vz=vz,
+                                               engine=engine)
+    else:
+        g, drift, dv = _drift_one(hi, P, inertia, torque, omega0, euler0, force, m, None, vz, engine)
+        att = np.abs(np.interp(tt, g[0], drift[0]))
+        vel = np.linalg.norm(np.stack([np.interp(tt, g[0], dv[0, :, j]) for j in range(3)], axis=-1), axis=-1)
+    return (att[0], vel[0]) if scalar else (att, vel)
 
 
 #: Largest internal grid of :func:`attitude_error_estimate` (beyond, the estimate is NaN).
@@ -980,6 +1073,26 @@ def _grid_size(hi, P: _PArr) -> int:
     nu = np.maximum(np.abs(P.mu[:, 0]), np.abs(P.kappa[:, 0]))
     phase = nu * _int_abs_tau(tau0, tau0 + hi / lam)
     return _grid_points(phase.max() if phase.size else 0.0)
+
+
+def _drift_one(hi, P: _PArr, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str, engine: str):
+    """One case's estimate grid ``g`` (1, n), phi_z drift (1, n) and, with a force, velocity error (1, n, 3) or
+    None: :func:`_drift_arr` / :func:`_vel_drift_arr`, from the compiled kernel (:func:`._thrusting_nb.drift`,
+    the same rates and rule, equal to round-off, tested) where ``engine`` and the case allow."""
+    n = int(n_grid) if n_grid else _grid_size(hi, P)
+    if resolve_engine(engine) == "numba":
+        from . import _thrusting_nb
+
+        g = np.asarray(hi, dtype=float)[:, None] * np.linspace(0.0, 1.0, n)
+        r = _thrusting_nb.drift(g[0], inertia, torque, omega0, euler0, force, mass, vz=vz) \
+            if _thrusting_nb.available() else None
+        if r is not None:
+            return g, r[0][None], None if r[1] is None else r[1][None]
+    if force is None:
+        g, drift = _drift_arr(hi, P, inertia, torque, omega0, euler0, n)
+        return g, drift, None
+    g, dv, drift, _c = _vel_drift_arr(hi, P, inertia, torque, omega0, euler0, force, np.array([float(mass)]), n, vz=vz)
+    return g, drift, dv
 
 
 def _drift_arr(hi, P: _PArr, inertia, torque, omega0, euler0, n_grid=None, want_core=False):
