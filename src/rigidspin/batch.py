@@ -352,6 +352,14 @@ def _vector_misses(figs: dict[str, NDArray], kinds: dict[str, str], rtol: float,
 def _solve_block(case: Case, key: tuple[str, str], params: dict[str, NDArray], offset: int,
                  estimate: bool, check: bool) -> dict[str, Any]:
     """Solve one block of samples; sample numbers in messages start at ``offset``."""
+    from .analytic._common import pinned_auto
+
+    with pinned_auto():  # engine "auto" the same in every process that runs a block (the same bits)
+        return _solve_block_pinned(case, key, params, offset, estimate, check)
+
+
+def _solve_block_pinned(case: Case, key: tuple[str, str], params: dict[str, NDArray], offset: int,
+                        estimate: bool, check: bool) -> dict[str, Any]:
     solver = _solver(key)
     K = next(iter(params.values())).shape[0]
     N = case.t.shape[0]

@@ -439,12 +439,13 @@ def solve(case: Case, method: str | None = None, *, verify: bool = False) -> Tra
     if traj is None:
         traj = _run(solver, case)
     _check_finite(traj)
-    traj = replace(traj, reason=reason, case_name=case.name)
+    changes: dict = {"reason": reason, "case_name": case.name}
     if traj.euler312 is None:  # the 3-1-2 angles for every method, from R_NB
-        traj = _with_euler312(traj)
+        changes.update(_euler312_of(traj))
     if case.force_body is None and np.any(case.v0 != 0):
-        traj = replace(traj, warnings=(*traj.warnings, "initial.velocity is given but there is no [force]: the "
-                                       "velocity stays at its initial value and is not in the result"))
+        changes["warnings"] = (*traj.warnings, "initial.velocity is given but there is no [force]: the velocity "
+                               "stays at its initial value and is not in the result")
+    traj = replace(traj, **changes)  # one new Trajectory (its checks cost about 20 us each time)
     if verify:
         try:
             check: dict = verify_against_numerical(case, traj)
@@ -505,9 +506,9 @@ def _check_representable(case: Case) -> None:
                         "can represent this motion")
 
 
-def _with_euler312(traj: Trajectory) -> Trajectory:
+def _euler312_of(traj: Trajectory) -> dict:
     """``euler312`` from ``R_NB``, unwrapped in time where the body turns by less than pi between output times
-    (else wrapped to (-pi, pi], and ``extra["euler312_note"]`` says so)."""
+    (else wrapped to (-pi, pi], and ``extra["euler312_note"]`` says so): the changes to make to ``traj``."""
     from .rotations import euler312_unwrapped
 
     turn = traj.max_turn_per_step()
@@ -515,7 +516,7 @@ def _with_euler312(traj: Trajectory) -> Trajectory:
     note = ("3-1-2 angles of R_NB (Beck & Longuski Eq. 47), unwrapped in time" if unwrapped else
             f"3-1-2 angles of R_NB wrapped to (-pi, pi]: the body may turn by up to {turn:.3g} rad between output "
             "times, too far to unwrap")
-    return replace(traj, euler312=e, extra={**traj.extra, "euler312_note": note})
+    return {"euler312": e, "extra": {**traj.extra, "euler312_note": note}}
 
 
 #: A verification whose estimated cost passes this many seconds is refused (it says the estimate).

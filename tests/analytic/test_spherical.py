@@ -25,6 +25,17 @@ rad = 1.0
 RTOL_REF = 1e-13
 
 
+@pytest.fixture(autouse=True, params=["auto", "numpy"])
+def engine(request, monkeypatch):
+    """Every check on both engines: "auto" (the compiled route of _spherical_nb where numba imports and it
+    covers the case, as solve uses it) and the numpy path, the tested reference of that kernel."""
+    if request.param == "numpy":
+        from rigidspin.analytic import spherical
+
+        monkeypatch.setattr(spherical, "_engine", lambda engine, *args: "numpy")
+    return request.param
+
+
 def _ref(t, I, torque, w0, R0=None):
     return propagate(t, [I, I, I], w0, torque=torque, R0=R0, rtol=RTOL_REF)
 
@@ -183,21 +194,18 @@ def test_ode_residual_large_t(T):
     assert res <= 1e-11  # 4th-order FD truncation ~ (|w| h)^4 / 30 = 3e-14
 
 
-def test_cost_flat_in_time():
-    """Far beyond the middle region the cost does not grow with t (no stepping)."""
-    import time
+def test_no_stepping_far_beyond_the_middle_region():
+    """Far beyond the middle region the fundamental matrix is the asymptotic closed form at every point: no
+    Taylor-stepped nodes (whose number would grow with t), whatever t (a structural check, not a timing)."""
+    from rigidspin.analytic.spherical import _Chi
 
-    w0 = np.array([0.05, 0.02, 0.3])
-    wd = np.array([0.0, 0.0, 0.01])
-    sphere_attitude(np.array([1e2]), w0, wd)
-    times = []
+    k, U = 1.3, 0.01
     for T in [1e2, 1e4, 1e6]:
-        t = T + np.arange(200.0)
-        t0 = time.perf_counter()
-        for _ in range(3):
-            sphere_attitude(t, w0, wd)
-        times.append(time.perf_counter() - t0)
-    assert max(times) <= 5 * min(times)
+        s = 0.3 + U * (T + np.arange(200.0))  # s = r0 + U t, all past X sqrt(U)
+        chi = _Chi(k, U, s, np.zeros_like(s))
+        assert chi._nodes is None and np.all(s / np.sqrt(U) >= chi.X)
+        F = chi.F_at(s, np.zeros_like(s))
+        assert np.all(np.isfinite(F)) and np.abs(np.abs(np.linalg.det(F)) - 1.0).max() <= 1e-12
 
 
 def test_shapes_scalar_and_negative_time():

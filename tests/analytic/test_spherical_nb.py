@@ -187,7 +187,7 @@ def test_theorems_through_solve_batch(name, sig, n, monkeypatch):
     fld = {"omega0": "omega0", "torque": "torque_body"}
     p = {f: getattr(case, fld[f]) + np.asarray(s) * rng.normal(size=(100, 3)) for f, s in sig.items()}
     a = solve_batch(case, "exact", **p)
-    monkeypatch.setattr(spherical, "_engine", lambda engine: "numpy")
+    monkeypatch.setattr(spherical, "_engine", lambda engine, *args: "numpy")
     b = solve_batch(case, "exact", **p)
     assert a.ok.all() and b.ok.all()
     wd = np.zeros((100, 3)) if "torque" not in p else p["torque"] / np.min(case.inertia)

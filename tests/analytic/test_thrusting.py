@@ -28,6 +28,17 @@ from rigidspin.numerical import propagate
 from rigidspin.rotations import dcm_from_euler312, rotation_angle_between
 
 RAD = 1.0  # angles in rad
+
+
+@pytest.fixture(autouse=True, params=["auto", "numpy"])
+def engine(request, monkeypatch):
+    """Every check on both engines: "auto" (the compiled trajectory and estimate kernels of _thrusting_nb where
+    numba imports, as solve uses them) and the numpy path, the tested reference of those kernels."""
+    if request.param == "numpy":
+        from rigidspin.analytic import thrusting
+
+        monkeypatch.setattr(thrusting, "resolve_engine", lambda engine, *args: "numpy")
+    return request.param
 MPS = 1.0  # velocities in m/s
 
 GALILEO_I = (2985.0, 2729.0, 4183.0)

@@ -63,7 +63,7 @@ try:
     from numba import types
     from numba.core import cgutils
     from numba.extending import get_cython_function_address, intrinsic
-except ImportError:  # optional extra "fast": the numpy path is used without it
+except ImportError:  # a dependency, but the numpy path is used wherever it does not import
     numba = None
 
 __all__ = ["available", "final_state_batch", "trajectory"]

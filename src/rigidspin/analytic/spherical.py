@@ -133,7 +133,7 @@ from ..rotations import axis_angle_dcm, dcm_from_quaternion
 from ..special.eft import MAX_PHASE, dd_add, dd_div, dd_dot, dd_mul, dd_norm, dd_sqrt, reduce_2pi
 from ..special.eft import two_prod as _two_prod
 from ..special.eft import two_sum as _two_sum
-from ._common import as_times, resolve_engine
+from ._common import as_times, numpy_work, resolve_engine
 
 __all__ = ["sphere_attitude", "sphere", "frame_K", "attitude_batch", "sphere_batch"]
 
@@ -769,6 +769,8 @@ def sphere_attitude(
     omega0: ArrayLike,
     omega_dot: ArrayLike,
     R0: ArrayLike | None = None,
+    *,
+    engine: str = "auto",
 ) -> NDArray[np.float64]:
     """Attitude for a body rate linear in time, ``omega(t) = omega0 + omega_dot t``.
 
@@ -787,6 +789,12 @@ def sphere_attitude(
         parallel to ``omega0``).
     R0 : array_like, shape (3, 3), optional
         ``R_NB(0)`` (maps body to inertial components); identity by default.
+    engine : {"auto", "numpy", "numba"}, optional
+        "numba": the compiled route of :mod:`rigidspin.analytic._spherical_nb` (the same
+        evaluation, equal to the numpy path to round-off, tests/analytic/test_spherical_nb.py),
+        where it covers the case (the numpy path otherwise, and for every refusal's message);
+        "numpy": the reference; "auto" (default): as :func:`._common.resolve_engine` chooses
+        (numpy for a one-off call, compiled once the process's work pays for loading it).
 
     Returns
     -------
@@ -803,7 +811,7 @@ def sphere_attitude(
         )
     if t1.size == 0:
         return np.empty((0, 3, 3))
-    R = _attitude(t1, w0, wd, 1.0, R0m)
+    R = _attitude_engine(t1, w0, wd, 1.0, R0m, engine)
     return R[0] if scalar else R
 
 
@@ -815,6 +823,21 @@ def _dd_cross(a, b):
         ph, pl = _two_prod(a[j], b[i])
         out.append(dd_add(_two_prod(a[i], b[j]), (-ph, -pl)))
     return out
+
+
+def _attitude_engine(t1, w0, m, I, R0m, engine):
+    """:func:`_attitude` on ``engine``: "numba" (or "auto" with numba) takes the compiled route of
+    :func:`._spherical_nb.attitude_batch` for this one case (its fixed cost about a tenth of the numpy
+    path's double-double arithmetic on small arrays) where it covers the case and no phase is refused;
+    everything else (k >= 10, torque-free or parallel spin, a refusal and its message) is :func:`_attitude`'s."""
+    if t1.size and _engine(engine, numpy_work("spherical", times=t1.size)) == "numba":
+        from ._spherical_nb import attitude_batch
+
+        R, covered, bad = attitude_batch(t1, w0[None, :], np.asarray(m, dtype=float)[None, :], np.array([float(I)]),
+                                         R0m)
+        if covered[0] and not bad[0]:
+            return R[0]
+    return _attitude(t1, w0, m, I, R0m)
 
 
 def _attitude(t1, w0, m, I, R0m):
@@ -888,6 +911,8 @@ def sphere(
     torque: ArrayLike,
     omega0: ArrayLike,
     R0: ArrayLike | None = None,
+    *,
+    engine: str = "auto",
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Spherical body (I1 = I2 = I3 = I) under a constant body-fixed torque.
 
@@ -906,6 +931,8 @@ def sphere(
         Initial body rate, body components, rad/s.
     R0 : array_like, shape (3, 3), optional
         ``R_NB(0)``, body to inertial; identity by default.
+    engine : {"auto", "numpy", "numba"}, optional
+        As in :func:`sphere_attitude`.
 
     Returns
     -------
@@ -927,7 +954,7 @@ def sphere(
                          f"torque={M}, omega0={w0}")
     omega = w0 + (M / I) * t1[:, None]  # Romano Eq. 3 with I1 = I2 = I3
     # the attitude from M and I themselves: U = |M| / I in double-double
-    R = _attitude(t1, w0, M, I, R0m) if t1.size else np.empty((0, 3, 3))
+    R = _attitude_engine(t1, w0, M, I, R0m, engine) if t1.size else np.empty((0, 3, 3))
     if scalar:
         return omega[0], R[0]
     return omega, R
@@ -1166,9 +1193,10 @@ def _attitude_batch(t1, w0, m, I, R0m, engine="numpy"):
     return R, bad
 
 
-def _engine(engine):
-    """Resolve ``engine`` ("auto", "numpy", "numba"): :func:`._common.resolve_engine`."""
-    return resolve_engine(engine)
+def _engine(engine, work=0.0):
+    """Resolve ``engine`` ("auto", "numpy", "numba") for ``work`` seconds of numpy path:
+    :func:`._common.resolve_engine` of the "spherical" family."""
+    return resolve_engine(engine, "spherical", work)
 
 
 def attitude_batch(t, omega0, omega_dot, R0=None, engine="auto"):
@@ -1199,7 +1227,8 @@ def attitude_batch(t, omega0, omega_dot, R0=None, engine="auto"):
     w0 = np.asarray(omega0, dtype=float).reshape(-1, 3)
     wd = np.asarray(omega_dot, dtype=float).reshape(-1, 3)
     R0m = np.eye(3) if R0 is None else np.asarray(R0, dtype=float).reshape(3, 3)
-    return _attitude_batch(t1, w0, wd, np.ones(w0.shape[0]), R0m, _engine(engine))
+    return _attitude_batch(t1, w0, wd, np.ones(w0.shape[0]), R0m,
+                           _engine(engine, numpy_work("spherical", cases=w0.shape[0] * t1.size)))
 
 
 def sphere_batch(t, I, torque, omega0, R0=None, engine="auto"):
@@ -1244,7 +1273,7 @@ def sphere_batch(t, I, torque, omega0, R0=None, engine="auto"):
     w0 = np.asarray(omega0, dtype=float).reshape(-1, 3)
     R0m = np.eye(3) if R0 is None else np.asarray(R0, dtype=float).reshape(3, 3)
     omega = w0[:, None, :] + (M / I[:, None])[:, None, :] * t1[None, :, None]  # Romano Eq. 3
-    R, bad = _attitude_batch(t1, w0, M, I, R0m, _engine(engine))
+    R, bad = _attitude_batch(t1, w0, M, I, R0m, _engine(engine, numpy_work("spherical", cases=w0.shape[0] * t1.size)))
     omega[bad] = np.nan
     return omega, R, bad
 

@@ -57,7 +57,7 @@ from numpy.typing import ArrayLike, NDArray
 from ..rotations import dcm_from_euler312, rotation_angle_between
 from ..special.chirp import _Fn, chirp_int_j0_array, j0_array, n_integral_array
 from ..special.fresnel import fresnel_e, fresnel_e_boersma
-from ._common import as_times, resolve_engine
+from ._common import as_times, numpy_work, resolve_engine
 from .spinup import zero_order, zero_order_batch
 
 __all__ = [
@@ -634,7 +634,7 @@ def angles_and_velocity(
     the times on numba's threads; equal to the numpy path to round-off, tested), falling back to
     the numpy path for a trajectory it does not cover (the step series of short horizons, the
     growing quadratures); "numpy" the vectorised reference; "auto" (default) "numba" where numba
-    imports.
+    imports and the process's work pays for loading it (:func:`._common.resolve_engine`).
 
     Returns
     -------
@@ -659,7 +659,7 @@ def angles_and_velocity(
 def _compiled_trajectory(tt, inertia, torque, omega0, euler0, force, mass, v0, fresnel, vz, engine):
     """``(omega, angles, velocity)`` of one case at the times ``tt`` from the compiled kernel, or None where it
     does not apply (numpy engine, Boersma's Fresnel integrals, numba absent, a time it does not cover)."""
-    if fresnel != "exact" or resolve_engine(engine) != "numba":
+    if fresnel != "exact" or resolve_engine(engine, "thrusting", numpy_work("thrusting", times=tt.size)) != "numba":
         return None
     _params(inertia, torque, omega0)  # raises ValueError on bad input, as the numpy path
     from . import _thrusting_nb
@@ -874,7 +874,7 @@ def attitude_error_estimate(
     engine : {"auto", "numpy", "numba"}
         Where the model is evaluated on the grid: the compiled trajectory kernel
         (:mod:`._thrusting_nb`, the same values to round-off) or the numpy path;
-        "auto" the compiled one where numba imports.
+        "auto" as :func:`._common.resolve_engine` chooses (numpy for a one-off call).
 
     Returns
     -------
@@ -1080,7 +1080,7 @@ def _drift_one(hi, P: _PArr, inertia, torque, omega0, euler0, force, mass, n_gri
     None: :func:`_drift_arr` / :func:`_vel_drift_arr`, from the compiled kernel (:func:`._thrusting_nb.drift`,
     the same rates and rule, equal to round-off, tested) where ``engine`` and the case allow."""
     n = int(n_grid) if n_grid else _grid_size(hi, P)
-    if resolve_engine(engine) == "numba":
+    if resolve_engine(engine, "thrusting", numpy_work("thrusting", times=n)) == "numba":
         from . import _thrusting_nb
 
         g = np.asarray(hi, dtype=float)[:, None] * np.linspace(0.0, 1.0, n)
@@ -1216,8 +1216,9 @@ def final_state_batch(
     chunk : int
         Cases evaluated together (memory ~ chunk x 100 complex values per array).
     engine : {"auto", "numpy", "numba"}
-        ``"auto"``: the compiled kernel of :mod:`rigidspin.analytic._thrusting_nb` when numba
-        is importable (optional extra ``fast``) and the request is covered
+        ``"auto"``: the compiled kernel of :mod:`rigidspin.analytic._thrusting_nb` where
+        :func:`._common.resolve_engine` chooses it (always inside a batch block; for other calls
+        once the process's work pays for loading it) and the request is covered
         (``fresnel="exact"``, ``estimate=False``), else the numpy path (the tested
         reference). ``"numpy"`` or ``"numba"`` force one (``"numba"`` raises if it cannot).
 
@@ -1252,12 +1253,14 @@ def final_state_batch(
         raise ValueError(f"fresnel must be 'exact' or 'boersma', got {fresnel!r}")
     if engine not in ("auto", "numpy", "numba"):
         raise ValueError(f"engine must be 'auto', 'numpy' or 'numba', got {engine!r}")
-    if engine != "numpy":
+    covered = fresnel == "exact" and not estimate
+    n_cases = max(np.size(t_final), np.size(inertia) // 3, np.size(torque) // 3, np.size(omega0) // 3, 1)
+    if engine == "numba" or (covered and resolve_engine(engine, "thrusting",
+                                                        numpy_work("thrusting", cases=n_cases)) == "numba"):
         from . import _thrusting_nb
 
-        covered = fresnel == "exact" and not estimate
         if engine == "numba" and not (covered and _thrusting_nb.available()):
-            raise ValueError("engine='numba' needs numba (extra 'fast') and fresnel='exact', estimate=False")
+            raise ValueError("engine='numba' needs numba and fresnel='exact', estimate=False")
         if covered and _thrusting_nb.available():
             return _thrusting_nb.final_state_batch(t_final, inertia, torque, omega0, force, mass, euler0, v0,
                                                    vz=vz, chunk=chunk)

@@ -143,7 +143,7 @@ from scipy.special import elliprf
 from ..rotations import axis_angle_dcm, orthonormality_error
 from ..special.eft import MAX_PHASE, dd_add, dd_div, dd_mul, dd_sqrt, phase_error, reduce_2pi, two_prod, two_sum
 from ..special.elliptic import _elliprj, _k_dd, _rc_ratio, ellipj_reduced
-from ._common import as_times, resolve_engine
+from ._common import as_times, numpy_work, resolve_engine
 
 __all__ = ["euler_poinsot", "final_state_batch", "applies", "invariants", "SOLUTION"]
 
@@ -489,9 +489,10 @@ def _attitude(P, M, phi, R0):
 # ---------------------------------------------------------------------------
 
 
-def _engine(engine):
-    """Resolve ``engine`` ("auto", "numpy", "numba"): :func:`._common.resolve_engine`."""
-    return resolve_engine(engine)
+def _engine(engine, work=0.0):
+    """Resolve ``engine`` ("auto", "numpy", "numba") for ``work`` seconds of numpy path:
+    :func:`._common.resolve_engine` of the "torque_free" family."""
+    return resolve_engine(engine, "torque_free", work)
 
 
 def _check_inputs(inertia, omega0, R0):
@@ -537,7 +538,8 @@ def euler_poinsot(
         "numba": the compiled kernel of :mod:`rigidspin.analytic._torque_free_nb` (the same
         evaluation, equal to the numpy path to round-off, tests/analytic/test_torque_free_nb.py;
         about ten times faster for one body at many times); "numpy": the vectorised reference;
-        "auto" (default): "numba" where numba imports (optional extra ``fast``).
+        "auto" (default): :func:`._common.resolve_engine` (numpy for a one-off call, compiled once the
+        process's work pays for loading the kernels).
 
     Returns
     -------
@@ -554,7 +556,7 @@ def euler_poinsot(
     """
     tt, scalar = as_times(t)
     I, w, R = _check_inputs(inertia, omega0, R0)
-    if _engine(engine) == "numba":
+    if _engine(engine, numpy_work("torque_free", times=tt.size)) == "numba":
         from ._torque_free_nb import evaluate
 
         omega, Rt, big, ok = evaluate(tt, I, w, R)
@@ -621,7 +623,7 @@ def final_state_batch(
     omega = np.full((K, 3), np.nan)
     RNB = np.full((K, 3, 3), np.nan)
     errors: dict[int, str] = {}
-    compiled = _engine(engine) == "numba"
+    compiled = _engine(engine, numpy_work("torque_free", cases=K)) == "numba"
     for a in range(0, K, chunk):
         sl = slice(a, min(K, a + chunk))
         Ik, wk, tk, Rk = I[sl], w[sl], tf[sl], R[sl]
