@@ -129,7 +129,7 @@ def engine(name, threads=None):
     saved = spherical._engine, torque_free._engine, _thrusting_nb.available, numba.get_num_threads()
     try:
         if name == "numpy":
-            spherical._engine = torque_free._engine = lambda e: "numpy"
+            spherical._engine = torque_free._engine = lambda e, *work: "numpy"
             _thrusting_nb.available = lambda: False
         elif threads:
             numba.set_num_threads(threads)

@@ -11,12 +11,17 @@ and written to ``benchmarks/results.md``.
 
 from __future__ import annotations
 
+import os
 import platform
 import subprocess
 import sys
 import time
 import tracemalloc
 from pathlib import Path
+
+# engine "auto" as a process that has done enough work (the compiled kernels; a one-off solve takes the numpy
+# path, timed separately in docs/speed.md): the timings are of the kernels, not of the engine rule's detour
+os.environ.setdefault("RIGIDSPIN_ENGINE", "numba")
 
 import numpy as np
 
@@ -285,8 +290,10 @@ def batch() -> None:
 
 
 def main() -> None:
-    say(f"# Benchmarks ({time.strftime('%Y-%m-%d')}, {platform.processor() or platform.machine()}, "
-        f"Python {platform.python_version()}, numpy {np.__version__})")
+    load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
+    say(f"# Benchmarks ({time.strftime('%Y-%m-%d %H:%M')}, {platform.processor() or platform.machine()}, "
+        f"{os.cpu_count()} cores, load average {load:.2f} at the start, Python {platform.python_version()}, "
+        f"numpy {np.__version__}, RIGIDSPIN_ENGINE={os.environ['RIGIDSPIN_ENGINE']})")
     g = rigidspin.example("galileo-spinup")
     g = g.replace(t=np.linspace(0, g.t[-1], 1000))
     gal = matched("Galileo spin-up, 1,000 output times (Beck & Longuski zero-order)", g, "zero-order", {})

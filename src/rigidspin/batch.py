@@ -594,6 +594,9 @@ def _assemble(case: Case, key, results: list[dict], seed, block) -> Batch:
 
 
 def _prepare(case: Case, method: str | None, t: ArrayLike | None):
+    if case.segments is not None:
+        raise CaseError("segment: solve_batch and disperse take single-phase cases; a timeline ([[segment]]) is "
+                        "solved by rigidspin.solve / rigidspin solve (dispersing its segments is not supported yet)")
     if t is not None:
         case = case.replace(t=t)
     method = case.method if method is None else method

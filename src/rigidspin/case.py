@@ -27,7 +27,7 @@ from numpy.typing import NDArray
 
 from .rotations import dcm_from_euler312, dcm_from_quaternion
 
-__all__ = ["Case", "CaseError", "load_case", "METHODS", "DEFAULT_RTOL"]
+__all__ = ["Case", "CaseError", "Segment", "load_case", "METHODS", "DEFAULT_RTOL"]
 
 #: Methods a case file may ask for (``[solve] method``).
 METHODS = ("auto", "exact", "first-order", "first-order-simplified", "zero-order", "numerical")
@@ -47,8 +47,16 @@ _SCHEMA: dict[str, Any] = {
     "torque": {"body": 3, "rotating": {"magnitude": float, "rate": float, "phase": float}},
     "force": {"body": 3},
     "initial": {"omega": 3, "dcm": (3, 3), "quaternion": 4, "euler312": 3, "velocity": 3},
-    "time": {"start": float, "stop": float, "num": int, "step": float, "times": "vector"},
+    "time": {"start": float, "stop": float, "num": int, "step": float, "times": "vector",
+             "segment_boundaries": bool},
     "solve": {"method": str, "rtol": float, "fresnel": str, "axial_velocity": str, "time_budget": float},
+    "segment": "array of tables",
+}
+#: Keys of one ``[[segment]]`` table of a timeline.
+_SEGMENT_SCHEMA: dict[str, Any] = {
+    "name": str, "duration": float, "mass": float, "method": str,
+    "torque": {"body": 3, "rotating": {"magnitude": float, "rate": float, "phase": float}},
+    "force": {"body": 3},
 }
 
 
@@ -165,6 +173,116 @@ def inertia_rule(inertia) -> list[str]:
 
 
 @dataclass(frozen=True, eq=False)
+class Segment:
+    """One phase of a timeline: its duration and its own constant loads (CASES.md, ``[[segment]]``).
+
+    Parameters
+    ----------
+    duration : float
+        s, > 0.
+    torque_body, torque_rotating :
+        As in :class:`Case` (at most one; neither: a torque-free coast).
+    force_body : array_like, shape (3,), optional
+        Constant body-fixed force, N, during this segment.
+    mass : float, optional
+        kg, > 0: the mass from this segment's start on (a stated step; no mass flow within a
+        segment); default the mass before it (the body's ``mass`` for the first).
+    method : str, optional
+        One of :data:`METHODS` for this segment; default the case's method.
+    name : str
+        A label ("spin-up", "coast", ...), used in messages, plots and results.
+
+    Validated by the :class:`Case` that holds it (its messages name ``segment[k]``, k from 1).
+    """
+
+    duration: float
+    torque_body: NDArray[np.float64] | None = None
+    torque_rotating: tuple[float, float, float] | None = None
+    force_body: NDArray[np.float64] | None = None
+    mass: float | None = None
+    method: str | None = None
+    name: str = ""
+
+    @property
+    def torque_at_zero(self) -> NDArray[np.float64]:
+        """Body torque at the segment's start, N m (zeros for a coast)."""
+        if self.torque_body is not None:
+            return np.array(self.torque_body)
+        if self.torque_rotating is not None:
+            m, _, ph = self.torque_rotating
+            return np.array([m * math.cos(ph), m * math.sin(ph), 0.0])
+        return np.zeros(3)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The ``[[segment]]`` table of this segment."""
+        d: dict[str, Any] = {}
+        if self.name:
+            d["name"] = self.name
+        d["duration"] = self.duration
+        if self.mass is not None:
+            d["mass"] = self.mass
+        if self.method is not None:
+            d["method"] = self.method
+        if self.torque_body is not None:
+            d["torque"] = {"body": np.asarray(self.torque_body).tolist()}
+        elif self.torque_rotating is not None:
+            m, rate, ph = self.torque_rotating
+            d["torque"] = {"rotating": {"magnitude": m, "rate": rate, "phase": ph}}
+        if self.force_body is not None:
+            d["force"] = {"body": np.asarray(self.force_body).tolist()}
+        return d
+
+
+def _torque_rotating(path: str, tr: Any) -> tuple[float, float, float]:
+    if isinstance(tr, Mapping):
+        missing = [k for k in ("magnitude", "rate") if k not in tr]
+        if missing:
+            raise _fail(path, f"needs {' and '.join(missing)}")
+        tr = (tr["magnitude"], tr["rate"], tr.get("phase", 0.0))
+    if isinstance(tr, (str, bytes)) or not hasattr(tr, "__len__") or len(tr) != 3:
+        raise _fail(path, "must be (magnitude, rate, phase)", tr)
+    names = ("magnitude", "rate", "phase")
+    return tuple(_number(f"{path}.{n}", v) for n, v in zip(names, tr, strict=True))
+
+
+def _segment(k: int, seg: Any, mass_before: float | None) -> Segment:
+    """Segment ``k`` (1-based, for the messages) validated; ``mass_before`` the mass in force before it."""
+    p = f"segment[{k}]"
+    if isinstance(seg, Mapping):
+        _check_keys(p, seg, _SEGMENT_SCHEMA)
+        if "duration" not in seg:
+            raise _fail(f"{p}.duration", "is required (s, > 0)")
+        torque, force = seg.get("torque", {}), seg.get("force", {})
+        seg = Segment(duration=seg["duration"], torque_body=torque.get("body"), torque_rotating=torque.get("rotating"),
+                      force_body=force.get("body"), mass=seg.get("mass"), method=seg.get("method"),
+                      name=seg.get("name", ""))
+    if not isinstance(seg, Segment):
+        raise _fail(p, "must be a Segment or a [[segment]] table", seg)
+    d = _number(f"{p}.duration", seg.duration)
+    if not d > 0:
+        raise _fail(f"{p}.duration", "must be > 0 (s)", d)
+    if seg.torque_body is not None and seg.torque_rotating is not None:
+        raise _fail(f"{p}.torque", "give at most one of `body` and `rotating`")
+    tb = None if seg.torque_body is None else _array(f"{p}.torque.body", seg.torque_body, (3,))
+    tr = None if seg.torque_rotating is None else _torque_rotating(f"{p}.torque.rotating", seg.torque_rotating)
+    fb = None if seg.force_body is None else _array(f"{p}.force.body", seg.force_body, (3,))
+    m = None
+    if seg.mass is not None:
+        m = _number(f"{p}.mass", seg.mass)
+        if not m > 0:
+            raise _fail(f"{p}.mass", "must be > 0 (kg)", m)
+    if fb is not None and m is None and mass_before is None:
+        raise _fail(f"{p}.mass", "a segment with a [segment.force] needs a mass (body.mass, or this segment's or an "
+                                 "earlier segment's mass)")
+    if seg.method is not None and (not isinstance(seg.method, str) or seg.method not in METHODS):
+        raise _fail(f"{p}.method", f"must be one of {', '.join(METHODS)}", seg.method)
+    if not isinstance(seg.name, str):
+        raise _fail(f"{p}.name", "must be a string", seg.name)
+    return Segment(duration=d, torque_body=tb, torque_rotating=tr, force_body=fb, mass=m, method=seg.method,
+                   name=seg.name)
+
+
+@dataclass(frozen=True, eq=False)
 class Case:
     """One rigid-body maneuver: body, loads, initial state, output times, method.
 
@@ -211,6 +329,12 @@ class Case:
         back to it) may take: refused up front where its estimated cost passes
         it, and the tightening of its tolerance stops where the next run would
         (the result then says so). ``None``: no bound.
+    segments : sequence of Segment (or ``[[segment]]`` tables), optional
+        A timeline: the phases in order from t = 0, each with its own loads
+        (the case's own ``torque_*`` and ``force_body`` must then be absent;
+        ``mass`` is the body's mass before any segment states its own). The
+        output times must lie within the sum of the durations. ``None``: a
+        single phase, the case as it always was.
     """
 
     inertia: NDArray[np.float64]
@@ -228,6 +352,7 @@ class Case:
     fresnel: str = "exact"
     axial_velocity: str = "full"
     time_budget: float | None = None
+    segments: tuple[Segment, ...] | None = None
     name: str = "case"
     description: str = ""
     source: str | None = field(default=None, compare=False)
@@ -253,17 +378,7 @@ class Case:
         if self.torque_body is not None:
             set_(self, "torque_body", _array("torque.body", self.torque_body, (3,)))
         if self.torque_rotating is not None:
-            tr = self.torque_rotating
-            if isinstance(tr, Mapping):
-                missing = [k for k in ("magnitude", "rate") if k not in tr]
-                if missing:
-                    raise _fail("torque.rotating", f"needs {' and '.join(missing)}")
-                tr = (tr["magnitude"], tr["rate"], tr.get("phase", 0.0))
-            if len(tr) != 3:
-                raise _fail("torque.rotating", "must be (magnitude, rate, phase)", tr)
-            names = ("magnitude", "rate", "phase")
-            vals = tuple(_number(f"torque.rotating.{n}", v) for n, v in zip(names, tr, strict=True))
-            set_(self, "torque_rotating", vals)
+            set_(self, "torque_rotating", _torque_rotating("torque.rotating", self.torque_rotating))
         if self.force_body is not None:
             set_(self, "force_body", _array("force.body", self.force_body, (3,)))
             if self.mass is None:
@@ -310,10 +425,51 @@ class Case:
             if not b > 0:
                 raise _fail("solve.time_budget", "must be > 0 (seconds)", b)
             set_(self, "time_budget", b)
+        if self.segments is not None:
+            self._check_timeline()
         if not isinstance(self.name, str):
             raise _fail("name", "must be a string", self.name)
         if not isinstance(self.description, str):
             raise _fail("description", "must be a string", self.description)
+
+    def _check_timeline(self) -> None:
+        segs = self.segments
+        if isinstance(segs, (str, bytes, Mapping)) or not hasattr(segs, "__iter__"):
+            raise _fail("segment", "must be a list of segments", segs)
+        segs = list(segs)
+        if not segs:
+            raise _fail("segment", "an empty segment list: give at least one [[segment]] (or none, for a single-phase "
+                                   "case)")
+        for name, v in (("torque", self.torque_body if self.torque_body is not None else self.torque_rotating),
+                        ("force", self.force_body)):
+            if v is not None:
+                raise _fail(name, f"a timeline gives its loads per segment ([segment.{name}]); remove the top-level "
+                                  f"[{name}]")
+        out, mass = [], self.mass
+        for k, seg in enumerate(segs, start=1):
+            out.append(_segment(k, seg, mass))
+            mass = out[-1].mass if out[-1].mass is not None else mass
+        object.__setattr__(self, "segments", tuple(out))
+        end = self.boundaries[-1]
+        t_last = float(self.t[-1])
+        if t_last > end * (1 + 4 * np.finfo(float).eps):
+            raise _fail("time", f"the last output time {t_last:g} s is past the timeline's end ({end:g} s, the sum of "
+                                "the segment durations)")
+
+    @property
+    def boundaries(self) -> NDArray[np.float64]:
+        """A timeline's segment boundaries from 0 (cumulative durations, s; ``[0, T]`` with ``T`` the last output
+        time for a single-phase case)."""
+        if self.segments is None:
+            return np.array([0.0, float(self.t[-1])])
+        return np.concatenate([[0.0], np.cumsum([seg.duration for seg in self.segments])])
+
+    def segment_mass(self, k: int) -> float | None:
+        """The mass during segment ``k`` (0-based): the last one stated by it or an earlier segment, else the body's."""
+        m = self.mass
+        for seg in (self.segments or ())[: k + 1]:
+            m = seg.mass if seg.mass is not None else m
+        return m
 
     # ------------------------------------------------------------------ views
     @property
@@ -372,6 +528,19 @@ class Case:
         if "time" not in data:
             raise _fail("time", "is required: give `times`, or `stop` with `num` or `step`")
         solve = data.get("solve", {})
+        segments = data.get("segment")
+        if segments is not None and (isinstance(segments, Mapping) or not isinstance(segments, list)):
+            raise _fail("segment", "must be an array of tables: write each as [[segment]]", segments)
+        t = _times(data["time"])
+        sb = data["time"].get("segment_boundaries", False)
+        if not isinstance(sb, bool):
+            raise _fail("time.segment_boundaries", "must be true or false", sb)
+        if sb:
+            if segments is None:
+                raise _fail("time.segment_boundaries", "needs a timeline ([[segment]] tables)")
+            durations = [g.get("duration") if isinstance(g, Mapping) else None for g in segments]
+            if all(isinstance(d, (int, float)) and not isinstance(d, bool) and d > 0 for d in durations):
+                t = np.union1d(t, np.concatenate([[0.0], np.cumsum(durations)]))  # (else Case names the bad one)
         return cls(
             inertia=body["inertia"],
             mass=body.get("mass"),
@@ -382,7 +551,8 @@ class Case:
             R0=R0,
             euler312_0=euler,
             v0=initial.get("velocity"),
-            t=_times(data["time"]),
+            t=t,
+            segments=segments,
             method=solve.get("method", "auto"),
             rtol=solve.get("rtol", DEFAULT_RTOL),
             fresnel=solve.get("fresnel", "exact"),
@@ -419,6 +589,8 @@ class Case:
                       "axial_velocity": self.axial_velocity}
         if self.time_budget is not None:
             d["solve"]["time_budget"] = self.time_budget
+        if self.segments is not None:
+            d["segment"] = [seg.to_dict() for seg in self.segments]
         return d
 
 

@@ -39,6 +39,22 @@ def plot_times(tr: Trajectory) -> np.ndarray | None:
     return np.linspace(tr.t[0], tr.t[-1], max(n, len(tr)))
 
 
+def _mark_segments(axes, tr: Trajectory) -> None:
+    """A timeline's segment boundaries as dotted vertical lines, each segment's name (or number) and method at
+    the top of the first panel."""
+    segs = tr.extra.get("segments") or []
+    if len(segs) < 2:
+        return
+    for ax in axes:
+        for sg in segs[1:]:
+            ax.axvline(sg["start"], color="0.35", ls=":", lw=1.0)
+    top = axes[0]
+    for sg in segs:
+        mid = 0.5 * (sg["start"] + sg["end"])
+        top.annotate(f"{sg['name'] or sg['index']}: {sg['method']}", (mid, 1.0), xycoords=("data", "axes fraction"),
+                     xytext=(0, -2), textcoords="offset points", ha="center", va="top", fontsize=7, color="0.3")
+
+
 def _pyplot():
     try:
         import matplotlib
@@ -98,6 +114,7 @@ def plot_trajectory(trajs: Trajectory | Sequence[Trajectory], path: str | Path, 
         # one legend per panel, above it, not over the curves
         ax.legend(h + h2, lab + lab2, fontsize=7, ncol=3, loc="lower left", bbox_to_anchor=(0.0, 1.0),
                   frameon=False)
+    _mark_segments(list(axes), trajs[0])
     fig.suptitle(title or f"{trajs[0].case_name}: {trajs[0].solution}")
     out = Path(path)
     fig.savefig(out, dpi=110)
@@ -270,6 +287,9 @@ def layout_for(case: Case) -> str:
     """
     if case.torque_kind != "none" or case.force_body is not None:
         return "spin"
+    if case.segments is not None and any(sg.torque_body is not None or sg.torque_rotating is not None
+                                         or sg.force_body is not None for sg in case.segments):
+        return "spin"  # a timeline with a loaded phase
     i = np.sort(np.asarray(case.inertia, dtype=float))
     distinct = (i[1] - i[0]) > 1e-12 * i[2] and (i[2] - i[1]) > 1e-12 * i[2]
     return "tumbling" if distinct else "spin"
@@ -300,6 +320,11 @@ def _quantities(tr: Trajectory, layout: str, h_hat_N: np.ndarray | None) -> dict
         if tr.velocity is not None:
             q["velocity"] = tr.velocity
     return q
+
+
+def _again(tr: Trajectory) -> str | None:
+    """The method that solves a case again as ``tr`` was solved (a timeline: each segment's own again)."""
+    return None if tr.method == "timeline" else tr.method
 
 
 def _cap(method: str) -> int:
@@ -357,7 +382,7 @@ def plot_case(case: Case, path: str | Path, *, method: str | None = None, agains
     if dense is not None:
         notes.append(f"plotting at {dense.size} times (16 per revolution) instead of the case's {len(trs[0])}")
         c = case.replace(t=dense)
-        trs = [solve(c, tr.method) for tr in trs]
+        trs = [solve(c, _again(tr)) for tr in trs]
         return PlotResult(_draw_lines(trs, layout, h_hat, path, title, case), layout, tuple(notes))
     # too long to draw as lines: envelopes
     w = max(float(np.max(np.linalg.norm(tr.omega, axis=1))) for tr in trs)
@@ -366,7 +391,7 @@ def plot_case(case: Case, path: str | Path, *, method: str | None = None, agains
     envs = []
     for tr in trs:
         cap = int(max_evaluations) if max_evaluations is not None else _cap(tr.method)
-        m = tr.method
+        m = _again(tr)
 
         def f(t, m=m):
             return _quantities(solve(case.replace(t=t), m), layout, h_hat)
@@ -477,6 +502,7 @@ def _draw_envelopes(trs, envs, layout, path, title, case, warn) -> Path:
     for p, ax in enumerate(axes):
         ax.grid(True, alpha=0.3)
         _legend_above(ax, twins.get(p))
+    _mark_segments(axes, trs[0])
     fig.suptitle((title or f"{trs[0].case_name}: {trs[0].solution}")
                  + f"\nenvelope: min/max per column of {envs[0].evaluations:,} evaluations", fontsize=10)
     out = Path(path)
@@ -548,6 +574,7 @@ def _draw_tumbling(trs, envs, h_hat, path, title, case, warn) -> Path:
     for ax in (ax_w, ax_a):
         ax.grid(True, alpha=0.3)
         _legend_above(ax)
+    _mark_segments([ax_w, ax_a], trs[0])
     sub = "torque-free tumbling (Euler-Poinsot): h_N = R_NB I omega is constant"
     if envs is not None:
         sub += f"; envelope of {envs[0].evaluations:,} evaluations"

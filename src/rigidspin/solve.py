@@ -429,6 +429,8 @@ def solve(case: Case, method: str | None = None, *, verify: bool = False) -> Tra
     MethodError
         If the method does not apply; the message lists those that do.
     """
+    if case.segments is not None:  # a timeline: each segment solved as a case of its own (rigidspin.timeline)
+        return _solve_timeline(case, method, verify)
     method = case.method if method is None else method
     _check_representable(case)
     if method == "auto":
@@ -452,6 +454,21 @@ def solve(case: Case, method: str | None = None, *, verify: bool = False) -> Tra
         except ValueError as exc:  # e.g. a horizon too long to integrate: the result stands, unverified
             check = {"skipped": str(exc)}
             traj = replace(traj, warnings=(*traj.warnings, f"not verified against numerical integration: {exc}"))
+        traj = replace(traj, extra={**traj.extra, "verify": check})
+    return traj
+
+
+def _solve_timeline(case: Case, method: str | None, verify: bool) -> Trajectory:
+    from .timeline import numerical_timeline, solve_timeline
+
+    if method is not None and method not in METHODS:
+        raise MethodError(f"solve.method: unknown method {method!r}; must be one of {', '.join(METHODS)}")
+    traj = solve_timeline(case, method)
+    if verify:
+        ref = numerical_timeline(case, VERIFY_RTOL)
+        d = traj.difference(ref).max()
+        check = {**{k: float(v) for k, v in d.items()}, "reference": f"DOP853 at rtol {VERIFY_RTOL:g}, segment by "
+                 "segment (rigidspin.timeline.numerical_timeline)"}
         traj = replace(traj, extra={**traj.extra, "verify": check})
     return traj
 

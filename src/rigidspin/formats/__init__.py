@@ -223,6 +223,9 @@ def write_trajectory(path: str | Path, traj, *, fmt: str | None = None, meta: di
         from .. import __version__
 
         m = {"rigidspin_version": __version__, "case": traj.case_name, "solution": traj.solution, **m}
+    for sg in traj.extra.get("segments") or []:  # a timeline: one line per phase (the AEM's COMMENTs, a CSV's #)
+        m[f"segment_{sg['index']}"] = (f"{sg['name'] or 'segment ' + str(sg['index'])}: t = {sg['start']:.17g} .. "
+                                       f"{sg['end']:.17g} s, {sg['method']} ({sg['solution']})")
     try:
         if f == "npz":
             write_npz(p, traj.t, traj.R_NB, traj.omega, {**_result_meta(traj), **m}, **_result_arrays(traj))
