@@ -8,7 +8,7 @@ Public API::
     traj.omega, traj.R_NB, traj.quaternion, traj.velocity, traj.rotation
 """
 
-from .case import Case, CaseError, load_case
+from .case import Case, CaseError, Segment, load_case
 from .examples import example, example_names
 from .solve import MethodError, applicable_methods, solve
 from .trajectory import Trajectory
@@ -26,15 +26,18 @@ __all__ = [
     "solve",
     "solve_batch",
     "solve_dispersion",
+    "plan",
+    "Segment",
 ]
 __version__ = "0.1.0"
 
 #: Submodules reachable as attributes without an explicit import (``rigidspin.batch.solve_batch``).
-_SUBMODULES = ("batch", "reference", "validate", "formats", "special", "analytic", "numerical", "rotations", "plots")
+_SUBMODULES = ("batch", "reference", "validate", "formats", "special", "analytic", "numerical", "rotations", "plots",
+               "timeline", "burn")
 
 
 #: Top-level names imported from their module on first use (the batch module is not needed by a plain solve).
-_LAZY = {"solve_batch": "batch", "solve_dispersion": "batch", "Batch": "batch"}
+_LAZY = {"solve_batch": "batch", "solve_dispersion": "batch", "Batch": "batch", "plan": "burn"}
 
 
 def __getattr__(name: str):

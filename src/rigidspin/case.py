@@ -563,6 +563,11 @@ class Case:
             source=source,
         )
 
+    def to_toml(self) -> str:
+        """This case as a TOML case file (the schema of ``CASES.md``; :func:`load_case` reads it back to the same
+        case, doubles included)."""
+        return to_toml(self.to_dict())
+
     def to_dict(self) -> dict[str, Any]:
         """The TOML structure of this case (explicit ``times``); inverse of :meth:`from_dict`."""
         d: dict[str, Any] = {"name": self.name}
@@ -592,6 +597,38 @@ class Case:
         if self.segments is not None:
             d["segment"] = [seg.to_dict() for seg in self.segments]
         return d
+
+
+def _toml_value(v: Any) -> str:
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    if isinstance(v, (float, np.floating)):
+        return repr(float(v))  # shortest round-trip repr: the same double back
+    if isinstance(v, str):
+        return '"' + v.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n") + '"'
+    if isinstance(v, Mapping):
+        return "{ " + ", ".join(f"{k} = {_toml_value(x)}" for k, x in v.items()) + " }"
+    return "[" + ", ".join(_toml_value(x) for x in v) + "]"
+
+
+def to_toml(data: Mapping[str, Any]) -> str:
+    """TOML text of a case structure (:meth:`Case.to_dict`): top-level keys, then tables, then the
+    ``[[segment]]`` array with its sub-tables; floats as their shortest round-trip repr, so the file reads
+    back to the same doubles (:func:`load_case`)."""
+    lines = [f"{k} = {_toml_value(v)}" for k, v in data.items() if not isinstance(v, (Mapping, list)) or
+             (isinstance(v, list) and k != "segment")]
+    for k, v in data.items():
+        if isinstance(v, Mapping):
+            lines += ["", f"[{k}]"] + [f"{kk} = {_toml_value(vv)}" for kk, vv in v.items()]
+    for seg in data.get("segment", []):
+        lines += ["", "[[segment]]"] + [f"{kk} = {_toml_value(vv)}" for kk, vv in seg.items()
+                                         if not isinstance(vv, Mapping)]
+        for kk, vv in seg.items():
+            if isinstance(vv, Mapping):
+                lines += [f"[segment.{kk}]"] + [f"{k3} = {_toml_value(v3)}" for k3, v3 in vv.items()]
+    return "\n".join(lines) + "\n"
 
 
 def load_case(path: str | Path) -> Case:

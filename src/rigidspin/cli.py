@@ -122,6 +122,20 @@ def _cmd_solve(a: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_plan(a: argparse.Namespace) -> int:
+    from .burn import plan
+
+    case = _load(a.case)
+    r = plan(case, objective=a.objective, vary=a.vary, segment=a.segment,
+             bounds=None if a.bounds is None else tuple(a.bounds))
+    text = (f"# planned by rigidspin plan: {a.objective} of the maneuver ending at segment {r.segment}, {r.variable} "
+            f"{r.value_before:.17g} -> {r.value_after:.17g} s\n# objective {r.before:.6g} -> {r.after:.6g} rad (closed "
+            f"forms), {r.after_integrated:.6g} rad integrated (DOP853 rtol 1e-12)\n") + r.case.to_toml()
+    print(r.summary(), file=sys.stderr)
+    _write(text, a.output)
+    return 0
+
+
 def _aem(traj: Trajectory, case: Case) -> str:
     from .formats import trajectory_text
 
@@ -254,6 +268,22 @@ def _parser() -> argparse.ArgumentParser:
     e = sub.add_parser("examples", help="list the shipped example cases, or print one")
     e.add_argument("name", nargs="?", help="an example's name: print its TOML (without: list them)")
     e.set_defaults(func=_cmd_examples)
+
+    pn = sub.add_parser("plan", help="choose a burn's timing in a timeline to minimise its Delta-V pointing error "
+                                     "or the angular-momentum bias at its end; write the planned timeline")
+    pn.add_argument("case", help=case_help + "; a timeline ([[segment]]) with a burn ([segment.force])")
+    pn.add_argument("-o", "--output", required=True, metavar="PLANNED.toml", help="the planned timeline, a case file")
+    pn.add_argument("--objective", choices=("pointing", "bias"), default="pointing",
+                    help="pointing: the angle of the maneuver's Delta-V from the spin axis at ignition; bias: the "
+                         "angle of the angular momentum from it at the burn's end (default: pointing)")
+    pn.add_argument("--vary", choices=("duration", "start"), default="duration",
+                    help="the burn's duration, or its start (the duration of the segment before it) (default: "
+                         "duration)")
+    pn.add_argument("--segment", type=int, default=None, metavar="K",
+                    help="the burn, a segment number from 1 (default: the first segment with a force)")
+    pn.add_argument("--bounds", type=float, nargs=2, default=None, metavar=("LOW", "HIGH"),
+                    help="the range of the varied duration, s (default: 0.5x to 1.5x its value)")
+    pn.set_defaults(func=_cmd_plan)
 
     d = sub.add_parser("demo", help="solve the Galileo spin-up, print a table and write a figure")
     d.add_argument("-o", "--output", default="rigidspin-demo.png", help="figure file (default: rigidspin-demo.png)")

@@ -169,9 +169,14 @@ def _assess_accumulated(tr: Trajectory, acc: dict[str, NDArray], rtol: float) ->
     return (not missed), ("; ".join(missed) if missed else f"the accumulated figures meet rtol {rtol:g}")
 
 
-def solve_timeline(case: Case, method: str | None = None) -> Trajectory:
+def solve_timeline(case: Case, method: str | None = None, *, integrate_inherited: bool = True,
+                   accumulate: bool = True) -> Trajectory:
     """Solve a timeline case segment by segment (see the module docstring); ``method`` (default each
-    segment's own, else the case's) names the method of the segments that do not name their own."""
+    segment's own, else the case's) names the method of the segments that do not name their own.
+    ``integrate_inherited=False`` keeps each segment's own ``auto`` choice where the accumulated figure misses
+    rtol (the planner's scans: the closed forms, checked by integration at the optimum); it still warns.
+    ``accumulate=False`` skips the error figures altogether (no sensitivity re-solves; ``error_bound`` NaN): the
+    values alone, for the planner's scans."""
     from .solve import _euler312_of, solve
 
     if not case.segments:
@@ -208,9 +213,11 @@ def solve_timeline(case: Case, method: str | None = None) -> Trajectory:
         try:
             sub = segment_case(case, k, w, Rk, v, t_local, asked)
             tr = solve(sub, asked)
-            acc = _accumulate(tr, sub, inherited, has_v, v)
+            acc = _accumulate(tr, sub, inherited, has_v, v) if accumulate else {
+                p: np.full(tr.t.size, np.nan) for p in acc_all}
             computed = {"omega", "attitude"} | ({"velocity"} if tr.velocity is not None else set())
-            if asked == "auto" and tr.method != "numerical" and not computed <= set(tr.exact_parts):
+            if (integrate_inherited and accumulate and asked == "auto" and tr.method != "numerical"
+                    and not computed <= set(tr.exact_parts)):
                 ok, why = _assess_accumulated(tr, acc, case.rtol)
                 if not ok:  # the segment's own approximation is too coarse for what it inherits: integrate it
                     tr = replace(solve(sub, "numerical"), reason=(
@@ -218,7 +225,7 @@ def solve_timeline(case: Case, method: str | None = None) -> Trajectory:
                     acc = _accumulate(tr, sub, inherited, has_v, v)
         except CaseError as exc:
             raise CaseError(f"{where}: {exc}") from None
-        ok, why = _assess_accumulated(tr, acc, case.rtol)
+        ok, why = _assess_accumulated(tr, acc, case.rtol) if accumulate else (True, "")
         if not ok and asked == "auto":
             warnings.append(f"{where}: the accumulated error misses rtol {case.rtol:g} ({why}); it is inherited from "
                             "the segments before (integrating this one does not remove it)")
