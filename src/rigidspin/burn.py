@@ -128,7 +128,8 @@ class PlanResult:
         unit = "s"
         what = "pointing error" if self.objective == "pointing" else "momentum bias"
         return (f"{what} of the maneuver ending at segment {self.segment}: {self.before:.3g} rad with its "
-                f"{self.variable} {self.value_before:.6g} {unit} -> {self.after:.3g} rad with {self.value_after:.6g} {unit} "
+                f"{self.variable} {self.value_before:.6g} {unit} -> {self.after:.3g} rad with "
+                f"{self.value_after:.6g} {unit} "
                 f"({self.before / max(self.after, 1e-300):.3g}x smaller; integrated: {self.after_integrated:.3g} "
                 f"rad; {self.evaluations} closed-form evaluations)")
 
