@@ -27,6 +27,7 @@ nav:
       - Galileo spin-up analysis: tutorials/spinup_galileo.md
       - Validating an integrator: tutorials/validate_integrator.md
       - Monte Carlo dispersion: tutorials/monte_carlo.md
+      - Maneuver timelines and burn planning: tutorials/timelines.md
   - Theory:
       - theory/index.md
       - Sphere (Romano Sec. 3): theory/sphere.md

@@ -32,6 +32,9 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+# engine "auto" as in a process that has done enough work: the compiled kernels (run_all.py does the same)
+os.environ.setdefault("RIGIDSPIN_ENGINE", "numba")
 from scipy.integrate import solve_ivp
 
 import rigidspin
@@ -84,6 +87,51 @@ def dop853(I, w0, t):
     return s.y[:3].T, u @ vt
 
 
+#: A Java loop over getAttitude, so that Orekit's own cost is timed inside the JVM (no Python-Java call per date).
+JAVA_TIMER = """
+import org.orekit.attitudes.AttitudeProvider;
+import org.orekit.frames.Frame;
+import org.orekit.time.AbsoluteDate;
+import org.orekit.utils.PVCoordinatesProvider;
+
+public final class RigidspinOrekitTimer {
+    /** Best of `repeat` runs of getAttitude at t0 + t[i] for every i, nanoseconds per run. */
+    public static long best(AttitudeProvider p, PVCoordinatesProvider pv, AbsoluteDate t0, double[] t, Frame f,
+                            int repeat) {
+        long best = Long.MAX_VALUE;
+        double sink = 0.0;
+        for (int r = 0; r < repeat; r++) {
+            long c0 = System.nanoTime();
+            for (double ti : t) {
+                sink += p.getAttitude(pv, t0.shiftedBy(ti), f).getRotation().getQ0();
+            }
+            best = Math.min(best, System.nanoTime() - c0);
+        }
+        if (sink == 42.0) {
+            System.out.print("");
+        }
+        return best;
+    }
+}
+"""
+
+
+def _java_timer(jars: list[str]) -> str | None:
+    """Compile JAVA_TIMER against Orekit's jars into a temporary folder (its path), or None without javac."""
+    import shutil
+    import subprocess
+    import tempfile
+
+    javac = shutil.which("javac")
+    if javac is None:
+        return None
+    d = tempfile.mkdtemp(prefix="rigidspin-orekit-timer-")
+    src = Path(d) / "RigidspinOrekitTimer.java"
+    src.write_text(JAVA_TIMER)
+    r = subprocess.run([javac, "-cp", os.pathsep.join(jars), "-d", d, str(src)], capture_output=True, text=True)
+    return d if r.returncode == 0 else None
+
+
 def main() -> int:
     try:
         import orekit_jpype as orekit
@@ -93,7 +141,9 @@ def main() -> int:
     if not (DATA / "tai-utc.dat").is_file():
         print(f"no Orekit data folder with tai-utc.dat at {DATA} (set OREKIT_DATA): skipped")
         return 0
-    orekit.initVM()
+    jar_dir = Path(orekit.__file__).parent / "jars"
+    timer_dir = _java_timer([str(p) for p in jar_dir.glob("*.jar")])
+    orekit.initVM(additional_classpaths=[timer_dir] if timer_dir else None)
     from java.io import File
     from org.hipparchus.geometry.euclidean.threed import Rotation, Vector3D
     from org.orekit.attitudes import Attitude, Inertia, InertiaAxis, TorqueFree
@@ -107,10 +157,31 @@ def main() -> int:
     t0 = AbsoluteDate(2000, 1, 1, 12, 0, 0.0, TimeScalesFactory.getTAI())
     pv = ConstantPVCoordinatesProvider(Vector3D(7.0e6, 0.0, 0.0), frame)  # TorqueFree does not use it
 
-    def orekit_torque_free(I, w0, t):
+    def provider(I, w0):
         att = Attitude(t0, frame, Rotation(np.eye(3).tolist(), 1e-13), Vector3D(*map(float, w0)), Vector3D.ZERO)
         axes = (Vector3D.PLUS_I, Vector3D.PLUS_J, Vector3D.PLUS_K)
-        tf = TorqueFree(att, Inertia(*(InertiaAxis(float(I[k]), axes[k]) for k in range(3))))
+        return TorqueFree(att, Inertia(*(InertiaAxis(float(I[k]), axes[k]) for k in range(3))))
+
+    timer = None
+    if timer_dir:
+        import jpype
+
+        timer = jpype.JClass("RigidspinOrekitTimer")
+
+    def in_java(I, w0, t):
+        """Orekit's seconds per 1,000 evaluations inside the JVM (best of 5, after a warm-up run), and to build
+        the provider (TorqueFree's constructor), or None without javac."""
+        if timer is None:
+            return None, None
+        tj = jpype.JArray(jpype.JDouble)(list(map(float, t)))
+        b0 = time.perf_counter()
+        p = provider(I, w0)
+        build = time.perf_counter() - b0
+        timer.best(p, pv, t0, tj, frame, 3)  # the JIT's warm-up
+        return timer.best(p, pv, t0, tj, frame, 5) * 1e-9 * 1000 / len(t), build
+
+    def orekit_torque_free(I, w0, t):
+        tf = provider(I, w0)
         R, W = np.empty((len(t), 3, 3)), np.empty((len(t), 3))
         for k, tk in enumerate(t):
             a = tf.getAttitude(pv, t0.shiftedBy(float(tk)), frame)
@@ -121,9 +192,12 @@ def main() -> int:
     lines = ["Euler-Poinsot: Orekit 13 TorqueFree, scipy DOP853 (rtol 1e-13, atol 1e-15) and the closed form in "
              "40-digit mpmath (20 of the times)",
              "against rigidspin's exact, 1,000 times over 100 revolutions: largest attitude difference (rad) and "
-             "omega difference / |omega0|; times per 1,000 evaluations (Orekit's include the Python-Java calls)",
+             "omega difference / |omega0|; times per 1,000 evaluations: rigidspin's solve, Orekit's getAttitude "
+             "timed inside the JVM (a Java loop, best of 5 after a warm-up; 'build' its TorqueFree constructor, "
+             "from Python) and through JPype (a Python loop: one Python-Java call per date)",
              f"{'body':38s} {'mc':>8s} {'regime':>7s} {'Orekit att':>11s} {'omega':>9s} {'DOP853 att':>11s} "
-             f"{'omega':>9s} {'mpmath att':>11s} {'omega':>9s} {'rigidspin':>10s} {'Orekit':>8s}"]
+             f"{'omega':>9s} {'mpmath att':>11s} {'omega':>9s} {'rigidspin':>10s} {'Orekit JVM':>10s} "
+             f"{'build':>7s} {'via JPype':>9s}"]
     for name, (I, w0) in bodies().items():
         inv = torque_free.invariants(I, w0)
         wn = float(np.linalg.norm(w0))
@@ -135,6 +209,7 @@ def main() -> int:
         c1 = time.perf_counter()
         W, R = orekit_torque_free(I, w0, t)
         c2 = time.perf_counter()
+        jvm, build = in_java(I, w0, t)
         Wd, Rd = dop853(I, w0, t)
         sel = np.linspace(0, len(t) - 1, 20).astype(int)
         assert np.all(np.diff(I) > 0), name  # mp_closed_form takes sorted axes (every body here has them)
@@ -146,7 +221,10 @@ def main() -> int:
 
         lines.append(f"{name:38s} {inv.get('mc', np.nan):8.1e} {inv['regime']:>7s} {diff(W, R)} {diff(Wd, Rd)} "
                      f"{diff(Wm, Rm, sel)} "
-                     f"{(c1 - c0) * 1e3:8.2f}ms {(c2 - c1) * 1e3:6.0f}ms")
+                     f"{(c1 - c0) * 1e3:8.2f}ms "
+                     + (f"{jvm * 1e3:8.2f}ms {build * 1e3:5.1f}ms " if jvm is not None
+                        else f"{'no javac':>10s} {'':7s} ")
+                     + f"{(c2 - c1) * 1e3:7.0f}ms")
         print(lines[-1], flush=True)
     (HERE / "orekit_results.txt").write_text("\n".join(lines) + "\n")
     return 0

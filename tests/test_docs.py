@@ -135,6 +135,15 @@ def test_tutorial_monte_carlo(tmp_path) -> None:
     assert (tmp_path / "monte_carlo_histograms.png").stat().st_size > 0
 
 
+def test_tutorial_timelines(tmp_path) -> None:
+    out = _run_tutorial("timelines", tmp_path)
+    assert "segment 2 coast    t =   222 ..   322 s: euler_poinsot.jacobi" in out
+    assert out.count("(true <= stated at every time: True)") == 3
+    ratio = _num(r"\(([\d.]+)x smaller; integrated", out)
+    assert ratio >= 10.0  # the planner's optimum against the naive timing (issue 24: at least 10x)
+    assert (tmp_path / "galileo_timeline.png").stat().st_size > 0
+
+
 def test_cli_reference_generator() -> None:
     md = docgen.cli_reference()
     from rigidspin.cli import _parser
