@@ -50,7 +50,8 @@ for part in ("omega", "attitude", "velocity"):
 plot_case(case, "galileo_timeline.png")
 
 # %% [markdown]
-# ![The Galileo timeline: omega, the 3-1-2 angles and the velocity, the segment boundaries dotted](galileo_timeline.png)
+# The figure above: omega, the 3-1-2 angles and the velocity, the segment boundaries dotted, each segment's
+# name and method at the top.
 #
 # The stated figures are conservative where an estimate enters with its safety factor: the spin-up's
 # first-order omega estimate is multiplied by 200 (the factor measured for `auto`), and that rate

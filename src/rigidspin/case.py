@@ -176,6 +176,8 @@ def inertia_rule(inertia) -> list[str]:
 class Segment:
     """One phase of a timeline: its duration and its own constant loads (CASES.md, ``[[segment]]``).
 
+    Validated by the :class:`Case` that holds it (its messages name ``segment[k]``, k from 1).
+
     Parameters
     ----------
     duration : float
@@ -191,8 +193,6 @@ class Segment:
         One of :data:`METHODS` for this segment; default the case's method.
     name : str
         A label ("spin-up", "coast", ...), used in messages, plots and results.
-
-    Validated by the :class:`Case` that holds it (its messages name ``segment[k]``, k from 1).
     """
 
     duration: float
