@@ -209,3 +209,47 @@ def test_verify_of_a_timeline():
     tr = rigidspin.solve(case, verify=True)
     v = tr.extra["verify"]
     assert v["attitude"] <= tr.error_bound["attitude"].max() and "segment by segment" in v["reference"]
+
+
+def test_disperse_timelines_per_segment_fields(tmp_path):
+    """solve_batch / disperse over a timeline: segment fields by name (segment<k>.torque|force|duration|mass), each
+    sample solved segment by segment, equal to rigidspin.solve of that sample's timeline; the dispersion file's
+    [vary.segment<k>] tables; a dispersed duration moves the output times with their segment."""
+    from rigidspin.batch import solve_batch, solve_dispersion
+    from rigidspin.cli import main
+
+    case = rigidspin.example("split-burn-plan").replace(t=[0.0, 30.0, 60.001])
+    rng = np.random.default_rng(4)
+    K = 4
+    torque = np.asarray(case.segments[0].torque_body) + 0.1 * rng.normal(size=(K, 3))
+    dur = 30.0 + rng.uniform(-1.0, 1.0, K)
+    b = solve_batch(case, segments={"segment1.torque": torque, "segment3.duration": dur})
+    assert b.ok.all() and b.method == "timeline" and b.velocity.shape == (K, 3, 3)
+    for k in range(K):
+        segs = list(case.segments)
+        segs[0] = Segment(duration=30.0, torque_body=torque[k], force_body=segs[0].force_body, name="burn 1")
+        segs[2] = Segment(duration=float(dur[k]), torque_body=segs[2].torque_body, force_body=segs[2].force_body,
+                          name="burn 2")
+        t_k = np.interp(case.t, case.boundaries, np.concatenate([[0.0], np.cumsum([s.duration for s in segs])]))
+        tr = rigidspin.solve(case.replace(segments=segs, t=t_k))  # the times moved with their segments
+        assert np.array_equal(tr.velocity, b.velocity[k]) and np.array_equal(tr.R_NB, b.R_NB[k])
+    cols = b.columns()
+    assert np.all(np.abs(cols["delta_v"] - 400.0 * (30.0 + dur) / 2000.0) < 1e-3)
+    # bad field names say what is allowed
+    with pytest.raises(CaseError, match=r"solve_batch.segment9.torque: the timeline has segments 1 to 3"):
+        solve_batch(case, segments={"segment9.torque": torque})
+    with pytest.raises(CaseError, match=r"segment<k>.torque\|force\|duration\|mass"):
+        solve_batch(case, segments={"segment1.spin": torque})
+    # the dispersion file's nested tables, through the CLI
+    spec = tmp_path / "d.toml"
+    spec.write_text("samples = 6\nseed = 2\n[vary.segment1]\ntorque = { sigma = [0.1, 0.1, 0.0] }\n"
+                    "[vary.segment3]\nduration = { half_width = 1.0 }\n")
+    cf = tmp_path / "c.toml"
+    cf.write_text(case.to_toml())
+    out = tmp_path / "mc.csv"
+    assert main(["disperse", str(cf), "--dispersion", str(spec), "-o", str(out), "--quiet"]) == 0
+    text = out.read_text()
+    assert "segment1.torque_1" in text and "segment3.duration" in text
+    d = solve_dispersion(case, {"segment1": {"torque": {"sigma": [0.1, 0.1, 0.0]}},
+                                "segment3": {"duration": {"half_width": 1.0}}}, 6, 2)
+    assert d.ok.all() and np.all(np.abs(d.params["segment3.duration"] - 30.0) <= 1.0)

@@ -41,6 +41,7 @@ samples. The per-sample figures are in :attr:`Batch.error_figures`.
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import os
 import re
@@ -52,7 +53,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .case import Case, CaseError
+from .case import METHODS, Case, CaseError
 from .executor import block_sizes, run_blocks
 from .solve import _pick, assess, safety_factor, solvers
 
@@ -67,6 +68,10 @@ DISPERSABLE = {
     "mass": ("body.mass", ()),
 }
 _FIELD = {"inertia": "inertia", "torque": "torque_body", "omega0": "omega0", "force": "force_body", "mass": "mass"}
+#: A timeline's dispersable segment fields, ``segment<k>.<field>`` (k from 1): TOML path, shape, Segment attribute.
+SEGMENT_FIELDS = {"torque": ("torque.body", (3,), "torque_body"), "force": ("force.body", (3,), "force_body"),
+                  "duration": ("duration", (), "duration"), "mass": ("mass", (), "mass")}
+_SEGMENT_NAME = re.compile(r"segment(\d+)\.(torque|force|duration|mass)$")
 _INPUT_UNITS = {"inertia": "kg m^2", "torque": "N m", "omega0": "rad/s", "force": "N", "mass": "kg"}
 
 #: Samples per block (one task on an executor, one file when resuming).
@@ -140,11 +145,14 @@ class Batch:
 
     def _nominal_delta_v(self) -> NDArray | None:
         """The nominal case's Delta-V at the final output time, by this batch's method (None if unavailable)."""
-        from .solve import _named
+        from .solve import _named, solve
 
         try:
-            solver, _ = _named(self.case.replace(t=self.t[-1:]), self.method)
-            v = solver.run(self.case.replace(t=self.t[-1:])).velocity
+            if self.case.segments is not None:  # a timeline: solve(), segment by segment, by its method
+                v = solve(self.case.replace(t=self.t[-1:]), self.solution.split("/", 1)[1]).velocity
+            else:
+                solver, _ = _named(self.case.replace(t=self.t[-1:]), self.method)
+                v = solver.run(self.case.replace(t=self.t[-1:])).velocity
         except (CaseError, ValueError):
             return None
         if v is None:
@@ -349,6 +357,81 @@ def _vector_misses(figs: dict[str, NDArray], kinds: dict[str, str], rtol: float,
     return "; ".join(out)
 
 
+def _field_spec(case: Case, name: str, where: str) -> tuple[str, tuple[int, ...], Any]:
+    """(TOML path, shape, nominal value) of a dispersable field: a case field (DISPERSABLE) or, in a timeline,
+    ``segment<k>.<torque|force|duration|mass>``; CaseError naming ``where`` otherwise."""
+    if name in DISPERSABLE:
+        toml, shape = DISPERSABLE[name]
+        return toml, shape, getattr(case, _FIELD[name])
+    m = _SEGMENT_NAME.match(name)
+    if m is None or case.segments is None:
+        allowed = ", ".join(DISPERSABLE) + (", segment<k>.torque|force|duration|mass" if case.segments else "")
+        raise CaseError(f"{where}: unknown field; allowed: {allowed}")
+    k, f = int(m.group(1)), m.group(2)
+    if not 1 <= k <= len(case.segments):
+        raise CaseError(f"{where}: the timeline has segments 1 to {len(case.segments)}")
+    toml, shape, attr = SEGMENT_FIELDS[f]
+    nominal = case.segment_mass(k - 1) if f == "mass" else getattr(case.segments[k - 1], attr)
+    return f"segment[{k}].{toml}", shape, nominal
+
+
+def _sample_case(case: Case, params: Mapping[str, NDArray], k: int) -> Case:
+    """Sample ``k`` of the dispersed fields applied to the case (a timeline's output times move with its
+    segments where a duration is dispersed: each keeps its place in its segment)."""
+    top = {_FIELD[n]: v[k] for n, v in params.items() if n in _FIELD}
+    seg_vals = [(_SEGMENT_NAME.match(n), v[k]) for n, v in params.items() if n not in _FIELD]
+    if seg_vals:
+        segs = list(case.segments)
+        for m, val in seg_vals:
+            j, attr = int(m.group(1)) - 1, SEGMENT_FIELDS[m.group(2)][2]
+            segs[j] = dataclasses.replace(segs[j], **{attr: val})
+        top["segments"] = segs
+        if any(m.group(2) == "duration" for m, _ in seg_vals):
+            new_b = np.concatenate([[0.0], np.cumsum([sg.duration for sg in segs])])
+            top["t"] = np.interp(case.t, case.boundaries, new_b)
+    return case.replace(**top)
+
+
+def _timeline_block(case: Case, key: tuple[str, str], params: dict[str, NDArray], offset: int,
+                    estimate: bool) -> dict[str, Any]:
+    """A block of dispersed timelines, each sample solved segment by segment (:func:`rigidspin.timeline.
+    solve_timeline`, ``auto`` per segment as for one timeline). With ``estimate`` each sample's accumulated error
+    figures are computed (three re-solves per later segment: their sensitivity) and given as ``err_*``; without,
+    they are not (NaN; an exact part 0), as for the other methods. A sample is not failed for its accumulated
+    figure (a single solve warns, and so does the figure here): each segment met auto's rule by its own."""
+    from .timeline import solve_timeline
+
+    method = key[1].split("/", 1)[1]
+    K = next(iter(params.values())).shape[0]
+    N = case.t.shape[0]
+    has_v = any(sg.force_body is not None for sg in case.segments)
+    parts = ("omega", "attitude") + (("velocity",) if has_v else ())
+    omega, R = np.full((K, N, 3), np.nan), np.full((K, N, 3, 3), np.nan)
+    vel = np.full((K, N, 3), np.nan) if has_v else None
+    figs = {p: np.full(K, np.nan) for p in parts}
+    kinds: dict[str, str] = {}
+    errors = [""] * K
+    for k in range(K):
+        try:
+            ck = _sample_case(case, params, k)
+            with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
+                tr = solve_timeline(ck, None if method == ck.method else method, accumulate=estimate)
+        except (CaseError, ValueError, FloatingPointError, OverflowError, ZeroDivisionError) as exc:
+            errors[k] = _relabel(str(exc), offset + k)
+            continue
+        omega[k], R[k] = tr.omega, tr.R_NB
+        if vel is not None and tr.velocity is not None:
+            vel[k] = tr.velocity
+        f, kd = _figures_of(tr)
+        for p, x in f.items():
+            if p in figs:
+                figs[p][k] = x
+        kinds.update(kd)
+        if _IN_BLOCK is not None:
+            _IN_BLOCK(k + 1)
+    return _block_result(K, key, omega, R, vel, figs, kinds, errors, params, parts, offset)
+
+
 def _solve_block(case: Case, key: tuple[str, str], params: dict[str, NDArray], offset: int,
                  estimate: bool, check: bool) -> dict[str, Any]:
     """Solve one block of samples; sample numbers in messages start at ``offset``."""
@@ -360,6 +443,8 @@ def _solve_block(case: Case, key: tuple[str, str], params: dict[str, NDArray], o
 
 def _solve_block_pinned(case: Case, key: tuple[str, str], params: dict[str, NDArray], offset: int,
                         estimate: bool, check: bool) -> dict[str, Any]:
+    if case.segments is not None:
+        return _timeline_block(case, key, params, offset, estimate)
     solver = _solver(key)
     K = next(iter(params.values())).shape[0]
     N = case.t.shape[0]
@@ -447,6 +532,11 @@ def _solve_block_pinned(case: Case, key: tuple[str, str], params: dict[str, NDAr
         for p in parts:
             if kinds.get(p) != "exact":
                 figs[p][:] = np.nan
+    return _block_result(K, key, omega, R, vel, figs, kinds, errors, params, parts, offset)
+
+
+def _block_result(K, key, omega, R, vel, figs, kinds, errors, params, parts, offset) -> dict[str, Any]:
+    """A solved block as its result arrays: failed samples NaN with their messages (kept sparse)."""
     nonfinite = ~np.isfinite(omega).reshape(K, -1).all(axis=1) | ~np.isfinite(R).reshape(K, -1).all(axis=1)
     if vel is not None:
         nonfinite |= ~np.isfinite(vel).reshape(K, -1).all(axis=1)
@@ -594,12 +684,13 @@ def _assemble(case: Case, key, results: list[dict], seed, block) -> Batch:
 
 
 def _prepare(case: Case, method: str | None, t: ArrayLike | None):
-    if case.segments is not None:
-        raise CaseError("segment: solve_batch and disperse take single-phase cases; a timeline ([[segment]]) is "
-                        "solved by rigidspin.solve / rigidspin solve (dispersing its segments is not supported yet)")
     if t is not None:
         case = case.replace(t=t)
     method = case.method if method is None else method
+    if case.segments is not None:  # a timeline: every sample solved segment by segment (each with its methods)
+        if method not in METHODS:
+            raise CaseError(f"solve.method: unknown method {method!r}; must be one of {', '.join(METHODS)}")
+        return case, method, ("timeline", f"timeline/{method}")
     solver, _reason = _pick(case, method)
     return case, method, (solver.method, solver.solution)
 
@@ -633,7 +724,7 @@ def _samples(case: Case, overrides: Mapping[str, ArrayLike | None]) -> tuple[int
     for name, value in overrides.items():
         if value is None:
             continue
-        toml, shape = DISPERSABLE[name]
+        toml, shape, _nominal = _field_spec(case, name, f"solve_batch.{name}")
         a = np.asarray(value, dtype=float)
         if a.ndim != 1 + len(shape) or a.shape[1:] != shape:
             want = ", ".join(["K", *map(str, shape)]) + ("," if not shape else "")
@@ -662,6 +753,7 @@ def solve_batch(
     block: int = DEFAULT_BLOCK,
     out_dir: str | os.PathLike | None = None,
     estimate: bool | None = None,
+    segments: Mapping[str, ArrayLike] | None = None,
 ) -> Batch:
     """Solve K dispersed variants of ``case`` with one method.
 
@@ -697,10 +789,19 @@ def solve_batch(
         points per sample); default: where ``auto`` needs them. One rule on
         every path: without it a non-exact part's figure is NaN (not computed),
         an exact part's is 0.
+    segments : mapping, optional
+        For a timeline: per-sample segment fields, ``{"segment2.torque": (K, 3),
+        "segment3.duration": (K,), ...}`` (``torque``, ``force``: N m, N;
+        ``duration``: s; ``mass``: kg, from that segment on; k from 1). Each
+        sample is then solved segment by segment (:func:`rigidspin.solve`, its
+        accumulated error figures as ``err_*``); where a duration is dispersed
+        the output times move with their segments (the i-th time keeps its
+        place in its segment; ``Batch.t`` is the nominal's).
     """
-    K, params = _samples(case, {"inertia": inertia, "torque": torque, "omega0": omega0, "force": force, "mass": mass})
+    K, params = _samples(case, {"inertia": inertia, "torque": torque, "omega0": omega0, "force": force, "mass": mass,
+                                **dict(segments or {})})
     case, method, key = _prepare(case, method, t)
-    check = method == "auto"
+    check = method == "auto" and key[0] != "timeline"  # a timeline applies auto per segment, inside each sample
     est = check if estimate is None else bool(estimate)
     sizes = block_sizes(K, block)
     starts = np.cumsum([0, *sizes])
@@ -716,13 +817,18 @@ def _rules(case: Case, spec: Mapping[str, Any]) -> list:
     if not isinstance(spec, Mapping) or not spec:
         raise CaseError("dispersion.vary: must be a table of fields to disperse")
     rules = []
-    for name, rule in spec.items():
-        if name not in DISPERSABLE:
-            hint = (f" ({name} belongs above the [vary] table: TOML puts every key after [vary] inside it)"
-                    if name in ("samples", "seed") else "")
-            raise CaseError(f"dispersion.vary.{name}: unknown field; allowed: {', '.join(DISPERSABLE)}{hint}")
-        toml, shape = DISPERSABLE[name]
-        nominal = getattr(case, _FIELD[name])
+    flat: list[tuple[str, Any]] = []
+    for name, rule in spec.items():  # a timeline's [vary.segment2] torque = {...} (or segment2.torque = {...})
+        if re.fullmatch(r"segment\d+", name) and isinstance(rule, Mapping) and all(
+                isinstance(r, Mapping) for r in rule.values()):
+            flat += [(f"{name}.{f}", r) for f, r in rule.items()]
+        else:
+            flat.append((name, rule))
+    for name, rule in flat:
+        if name in ("samples", "seed"):
+            raise CaseError(f"dispersion.vary.{name}: unknown field; allowed: {', '.join(DISPERSABLE)} ({name} belongs "
+                            "above the [vary] table: TOML puts every key after [vary] inside it)")
+        toml, shape, nominal = _field_spec(case, name, f"dispersion.vary.{name}")
         if nominal is None:
             raise CaseError(f"dispersion.vary.{name}: the case has no {toml} to disperse")
         if not isinstance(rule, Mapping) or len(rule) != 1 or next(iter(rule)) not in ("sigma", "half_width"):
@@ -807,7 +913,7 @@ def solve_dispersion(
     if seed is None:
         seed = int(np.random.SeedSequence().entropy % 2**63)
     case, method, key = _prepare(case, method, t)
-    check = method == "auto"
+    check = method == "auto" and key[0] != "timeline"  # a timeline applies auto per segment, inside each sample
     est = check if estimate is None else bool(estimate)
     sizes = block_sizes(samples, block)
     seqs = np.random.SeedSequence(seed).spawn(len(sizes))
