@@ -395,13 +395,18 @@ def _sample_case(case: Case, params: Mapping[str, NDArray], k: int) -> Case:
 def _timeline_block(case: Case, key: tuple[str, str], params: dict[str, NDArray], offset: int,
                     estimate: bool) -> dict[str, Any]:
     """A block of dispersed timelines, each sample solved segment by segment (:func:`rigidspin.timeline.
-    solve_timeline`, ``auto`` per segment as for one timeline). With ``estimate`` each sample's accumulated error
-    figures are computed (three re-solves per later segment: their sensitivity) and given as ``err_*``; without,
-    they are not (NaN; an exact part 0), as for the other methods. A sample is not failed for its accumulated
-    figure (a single solve warns, and so does the figure here): each segment met auto's rule by its own."""
+    solve_timeline`), each ``auto`` segment by the method auto chose for it on the nominal timeline (a sample that
+    method does not apply to: auto itself). With ``estimate`` each sample's accumulated error figures are computed
+    (three re-solves per later segment: their sensitivity) and given as ``err_*``; without, they are not (NaN; an
+    exact part 0), as for the other methods. Samples are not held to rtol by them (not failed): check them."""
     from .timeline import solve_timeline
 
     method = key[1].split("/", 1)[1]
+    # as for single-phase batches, auto is decided on the nominal case: each auto segment keeps the method auto
+    # chose for it there (a sample it does not apply to is solved by auto itself, segment by segment)
+    nominal = solve_timeline(case, None if method == case.method else method, accumulate=False).extra["segments"]
+    pinned = [dataclasses.replace(sg, method=r["method"]) if (sg.method or method) == "auto" else sg
+              for sg, r in zip(case.segments, nominal, strict=False)] + list(case.segments[len(nominal):])
     K = next(iter(params.values())).shape[0]
     N = case.t.shape[0]
     has_v = any(sg.force_body is not None for sg in case.segments)
@@ -415,7 +420,13 @@ def _timeline_block(case: Case, key: tuple[str, str], params: dict[str, NDArray]
         try:
             ck = _sample_case(case, params, k)
             with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
-                tr = solve_timeline(ck, None if method == ck.method else method, accumulate=estimate)
+                try:
+                    cp = ck.replace(segments=[dataclasses.replace(p, **{a: getattr(s_, a) for a in (
+                        "duration", "torque_body", "torque_rotating", "force_body", "mass")})
+                        for p, s_ in zip(pinned, ck.segments, strict=True)])
+                    tr = solve_timeline(cp, None, accumulate=estimate)
+                except CaseError:  # the nominal's method does not apply to this sample: auto, per segment
+                    tr = solve_timeline(ck, None if method == ck.method else method, accumulate=estimate)
         except (CaseError, ValueError, FloatingPointError, OverflowError, ZeroDivisionError) as exc:
             errors[k] = _relabel(str(exc), offset + k)
             continue
