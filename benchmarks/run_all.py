@@ -254,6 +254,46 @@ def horizon() -> None:
         f"{row[2] * 1e3:.0f} ms | not run | not run | |")
 
 
+def timeline() -> None:
+    """A 4-segment timeline of exact phases (Romano Theorems 4, 5, 2, 5), 1,000 output times over about 100
+    revolutions, against a plain DOP853 of the same timeline, segment by segment (issue 24: >= 100x)."""
+    from rigidspin.case import Segment
+    from rigidspin.timeline import _times_of
+
+    say("\n### Timeline: four exact segments (Theorems 4, 5, 2, 5), 1,000 output times over about 100 revolutions\n")
+    segs = [Segment(duration=60.0, torque_body=[0.05, -0.03, 0.0]), Segment(duration=200.0),
+            Segment(duration=150.0, torque_body=[0.0, 0.0, 2.0]), Segment(duration=350.0)]
+    case = rigidspin.Case(inertia=[120.0, 120.0, 200.0], omega0=[0.02, -0.01, 0.0], t=np.linspace(0.0, 760.0, 1000),
+                          segments=segs, name="timeline-benchmark")
+    tr = rigidspin.solve(case)
+    revs = float(np.trapezoid(np.linalg.norm(tr.omega, axis=1), tr.t)) / (2 * np.pi)
+
+    def plain(rtol):
+        b, idx = case.boundaries, _times_of(case)
+        wk, Rk = case.omega0, case.R0
+        W, R = np.empty((case.t.size, 3)), np.empty((case.t.size, 3, 3))
+        for k, sg in enumerate(segs):
+            tl = case.t[idx[k]] - b[k]
+            d = b[k + 1] - b[k]
+            tl = tl if tl.size and tl[-1] >= d else np.append(tl, d)
+            ww, RR, _ = _plain_ivp.dop853(rigidspin.Case(inertia=case.inertia, omega0=wk, R0=Rk, t=tl,
+                                                         torque_body=sg.torque_body), rtol)
+            m = idx[k].size
+            W[idx[k]], R[idx[k]] = ww[:m], RR[:m]
+            wk, Rk = ww[-1], RR[-1]
+        return W, R
+
+    W, R = plain(1e-13)
+    e_d = float(np.max(rotation_angle_between(R, tr.R_NB)))
+    t_an = best_time(lambda: rigidspin.solve(case))
+    t_d = best_time(lambda: plain(1e-13), repeat=2, min_time=0.0)
+    t_an = min(t_an, best_time(lambda: rigidspin.solve(case)))
+    say(f"rigidspin ({tr.solution}, {revs:.0f} revolutions, accumulated attitude figure "
+        f"{tr.error_bound['attitude'].max():.1e} rad): {t_an * 1e3:.2f} ms; plain solve_ivp DOP853 at rtol 1e-13, "
+        f"segment by segment: {t_d * 1e3:.0f} ms (its attitude {e_d:.1e} rad from the closed forms): "
+        f"{t_d / t_an:.0f}x")
+
+
 def euler_poinsot_batch() -> None:
     """Final states of 1e5 dispersed torque-free asymmetric bodies (issue 13: <= 10 us per case)."""
     say("\n### Batch: dispersed torque-free asymmetric bodies (Euler-Poinsot), final omega and attitude\n")
@@ -312,6 +352,7 @@ def main() -> None:
         f"DOP853 / numpy-engine solve {ept['DOP853'] / (ept['analytic'] - t_nb + t_np):.0f}x")
     floor(gal, len(g.t))
     horizon()
+    timeline()
     batch()
     euler_poinsot_batch()
     (HERE / "results.md").write_text("\n".join(LINES) + "\n")

@@ -15,6 +15,7 @@ import pytest
 
 import rigidspin
 from rigidspin.case import Case, CaseError, Segment, load_case
+from rigidspin.rotations import rotation_angle_between
 from rigidspin.timeline import numerical_timeline
 
 solve_mod = importlib.import_module("rigidspin.solve")
@@ -253,3 +254,30 @@ def test_disperse_timelines_per_segment_fields(tmp_path):
     d = solve_dispersion(case, {"segment1": {"torque": {"sigma": [0.1, 0.1, 0.0]}},
                                 "segment3": {"duration": {"half_width": 1.0}}}, 6, 2)
     assert d.ok.all() and np.all(np.abs(d.params["segment3.duration"] - 30.0) <= 1.0)
+
+
+def test_timeline_final_states_chain_the_vectorised_kernels(monkeypatch):
+    """disperse --final of a timeline runs each segment's vectorised kernel over the samples and composes
+    (R_{j+1} = R_j Phi_j, v_{j+1} = v_j + R_j dv_j): the same final states as the sample-by-sample path, to
+    round-off, for exact segments and for Beck & Longuski's burns with a coast between."""
+    from rigidspin import batch as B
+    from rigidspin.batch import solve_dispersion
+
+    segs = [Segment(duration=60.0, torque_body=[0.05, -0.03, 0.0]), Segment(duration=200.0),
+            Segment(duration=150.0, torque_body=[0.0, 0.0, 2.0]), Segment(duration=350.0)]
+    exact = Case(inertia=[120.0, 120.0, 200.0], omega0=[0.02, -0.01, 0.0], t=[760.0], segments=segs)
+    burns = rigidspin.example("split-burn-plan").replace(t=[60.001])
+    spin = {"omega0": {"sigma": [1e-3, 1e-3, 0.0]}, "segment3": {"torque": {"sigma": [0, 0, 0.1]}}}
+    for case, spec in ((exact, spin),
+                       (burns, {"segment1.torque": {"sigma": [0.1, 0.1, 0.0]}, "inertia": {"sigma": [5.0, 5.0, 5.0]}})):
+        used = []
+        real = B._timeline_chained
+        monkeypatch.setattr(B, "_timeline_chained", lambda *a: used.append(1) or real(*a))
+        a = solve_dispersion(case, spec, 40, 3)
+        monkeypatch.setattr(B, "_timeline_chained", lambda *a: None)
+        b = solve_dispersion(case, spec, 40, 3)
+        assert used and a.ok.all() and b.ok.all()
+        assert rotation_angle_between(a.R_NB[:, 0], b.R_NB[:, 0]).max() <= 1e-13
+        assert np.abs(a.omega - b.omega).max() <= 1e-14 * np.abs(b.omega).max()
+        if b.velocity is not None:
+            assert np.abs(a.velocity - b.velocity).max() <= 1e-13 * np.abs(b.velocity).max()

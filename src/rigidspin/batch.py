@@ -404,7 +404,8 @@ def _timeline_block(case: Case, key: tuple[str, str], params: dict[str, NDArray]
     method = key[1].split("/", 1)[1]
     # as for single-phase batches, auto is decided on the nominal case: each auto segment keeps the method auto
     # chose for it there (a sample it does not apply to is solved by auto itself, segment by segment)
-    nominal = solve_timeline(case, None if method == case.method else method, accumulate=False).extra["segments"]
+    nom = solve_timeline(case.replace(t=case.boundaries), None if method == case.method else method, accumulate=False)
+    nominal = nom.extra["segments"]
     pinned = [dataclasses.replace(sg, method=r["method"]) if (sg.method or method) == "auto" else sg
               for sg, r in zip(case.segments, nominal, strict=False)] + list(case.segments[len(nominal):])
     K = next(iter(params.values())).shape[0]
@@ -416,7 +417,23 @@ def _timeline_block(case: Case, key: tuple[str, str], params: dict[str, NDArray]
     figs = {p: np.full(K, np.nan) for p in parts}
     kinds: dict[str, str] = {}
     errors = [""] * K
-    for k in range(K):
+    todo = range(K)
+    end = float(case.boundaries[-1])
+    final_only = N == 1 and abs(float(case.t[0]) - end) <= 4 * np.finfo(float).eps * end
+    approx_first = case.euler312_0 is not None and pinned[0].method != "exact"
+    if (final_only and not estimate and not approx_first and len(nominal) == len(case.segments)
+            and not any(n.endswith(".duration") for n in params)):
+        chained = _timeline_chained(case, params, pinned, offset, nom.omega)
+        if chained is not None:  # the vectorised kernels, segment after segment; failed samples by the scalar path
+            w_c, R_c, v_c, errs = chained
+            omega[:, 0], R[:, 0] = w_c, R_c
+            if vel is not None:
+                vel[:, 0] = v_c
+            for p in parts:
+                if all(r["method"] == "exact" for r in nominal) and p != "velocity":
+                    figs[p][:], kinds[p] = 0.0, "exact"
+            todo = [k for k in range(K) if errs[k]]
+    for k in todo:
         try:
             ck = _sample_case(case, params, k)
             with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
@@ -441,6 +458,61 @@ def _timeline_block(case: Case, key: tuple[str, str], params: dict[str, NDArray]
         if _IN_BLOCK is not None:
             _IN_BLOCK(k + 1)
     return _block_result(K, key, omega, R, vel, figs, kinds, errors, params, parts, offset)
+
+
+def _segment_params(case: Case, params: Mapping[str, NDArray], j: int) -> dict[str, NDArray]:
+    """The batch fields of segment ``j`` (0-based) of a timeline's samples: the case's dispersed inertia, the
+    segment's own torque / force, and the mass in force during it (a segment's dispersed mass from it on)."""
+    out = {n: v for n, v in params.items() if n == "inertia"}
+    for f in ("torque", "force"):
+        if f"segment{j + 1}.{f}" in params:
+            out[f] = params[f"segment{j + 1}.{f}"]
+    mass = params.get("mass")
+    for i in range(j + 1):
+        if f"segment{i + 1}.mass" in params:
+            mass = params[f"segment{i + 1}.mass"]
+    if mass is not None and case.segments[j].force_body is not None:
+        out["mass"] = mass
+    return out
+
+
+def _timeline_chained(case: Case, params: dict[str, NDArray], pinned: list, offset: int, starts: NDArray):
+    """Final states of K dispersed timelines by the vectorised kernels, segment after segment: each segment's
+    batch (its nominal method, ``omega0`` per sample, from the identity attitude and zero velocity), then
+    ``R_{j+1} = R_j Phi_j``, ``v_{j+1} = v_j + R_j dv_j`` (R_NB = R_start Phi: the motion after a segment's start
+    depends on the rates only). Returns (omega, R, v, errors) at the end, or None where a segment has no batch
+    path for it; samples a segment fails are left to the caller (``errors`` non-empty for them). ``starts``: the
+    nominal timeline's rates at the boundaries (each segment's nominal case, for its method's applicability)."""
+    from .solve import _named
+    from .timeline import segment_case
+
+    K = next(iter(params.values())).shape[0]
+    w = np.broadcast_to(np.asarray(params.get("omega0", case.omega0), dtype=float), (K, 3)).copy()
+    R = np.broadcast_to(np.asarray(case.R0, dtype=float), (K, 3, 3)).copy()
+    v = np.broadcast_to(np.asarray(case.v0, dtype=float), (K, 3)).copy()
+    errors = [""] * K
+    bounds = case.boundaries
+    for j, seg in enumerate(pinned):
+        d = float(bounds[j + 1] - bounds[j])
+        sub = segment_case(case.replace(euler312_0=None), j, starts[j], np.eye(3), np.zeros(3), np.array([d]),
+                           seg.method)
+        try:
+            solver, _ = _named(sub, sub.method)
+        except CaseError:
+            return None
+        if solver.batch is None:
+            return None
+        pj = {"omega0": w, **_segment_params(case, params, j)}
+        res = _solve_block_pinned(sub, (solver.method, solver.solution), pj, offset, False, False)
+        for k, msg in zip(res["error_index"], res["error_message"], strict=True):
+            if not errors[k]:
+                errors[k] = f"segment[{j + 1}]: {msg}"
+        Phi = res["R_NB"][:, -1]
+        if "velocity" in res:
+            v = v + np.einsum("kij,kj->ki", R, res["velocity"][:, -1])
+        R = np.einsum("kij,kjl->kil", R, Phi)
+        w = res["omega"][:, -1]
+    return w, R, v, errors
 
 
 def _solve_block(case: Case, key: tuple[str, str], params: dict[str, NDArray], offset: int,

@@ -21,7 +21,10 @@ before it, ``(e_omega, e_att, e_v)`` (rad/s, rad, m/s), which this segment propa
 * a rate error at the start is propagated through the segment's own solution by its sensitivity: the
   segment is solved again with ``omega_start`` moved by ``delta`` along each body axis
   (``delta = max(e_omega, 1e-8 |omega_start|)``), and the largest change of each part, divided by
-  ``delta`` and multiplied by ``e_omega``, is added (a first-order perturbation estimate).
+  ``delta`` and multiplied by ``e_omega``, is added (a first-order perturbation estimate). A rate error at
+  round-off level (every segment before exact: at most :data:`ROUNDOFF_RATE` x :data:`ROUNDOFF` of the
+  rate) is propagated without re-solving, as a phase error ``2 e_omega (1 + t)`` rad (and twice the rate
+  error): the timeline test of exact segments checks it against integration.
 
 So at each output time, per part (triangle inequality): accumulated = own + propagated; the figure at the
 segment's end is what the next segment inherits. ``auto`` keeps its guarantee per segment: an approximate
@@ -147,10 +150,31 @@ def _sensitivity(sub: Case, tr: Trajectory, e_w: float, has_v: bool) -> dict[str
     return out
 
 
+def _roundoff_sensitivity(tr: Trajectory, has_v: bool, v_start) -> dict[str, NDArray]:
+    """The sensitivity to a starting-rate error at round-off level, without re-solving: the rate error carried
+    (x2), the attitude turned by it, ``2 (1 + t)`` rad per rad/s (a phase error growing with time), and the
+    velocity gained rotated by that (see ROUNDOFF_RATE)."""
+    att = 2.0 * (1.0 + np.abs(tr.t))
+    out = {"omega": np.full(tr.t.size, 2.0), "attitude": att}
+    if has_v:
+        v = np.broadcast_to(v_start, tr.t.shape + (3,)) if tr.velocity is None else tr.velocity
+        out["velocity"] = att * np.linalg.norm(v - v_start, axis=1)
+    return out
+
+
+#: A starting-rate error at most this many times ROUNDOFF of the starting rate (every segment before exact) is
+#: propagated by :func:`_roundoff_sensitivity`; a larger one by the segment's measured sensitivity (three re-solves).
+ROUNDOFF_RATE = 16.0
+
+
 def _accumulate(tr: Trajectory, sub: Case, inherited: dict[str, float], has_v: bool, v_start) -> dict[str, NDArray]:
     own = _own_errors(tr, has_v)
     e_w, e_att = inherited["omega"], inherited["attitude"]
-    sens = _sensitivity(sub, tr, e_w, has_v) if e_w > 0 else None
+    w0 = float(np.linalg.norm(sub.omega0))
+    if e_w > 0 and e_w <= ROUNDOFF_RATE * ROUNDOFF * max(w0, 1e-300):
+        sens = _roundoff_sensitivity(tr, has_v, v_start)
+    else:
+        sens = _sensitivity(sub, tr, e_w, has_v) if e_w > 0 else None
     acc = {"omega": own["omega"] + (0.0 if sens is None else e_w * sens["omega"]),
            "attitude": own["attitude"] + e_att + (0.0 if sens is None else e_w * sens["attitude"])}
     if has_v:
