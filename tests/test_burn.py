@@ -27,6 +27,9 @@ def test_burn_report_against_integration():
         assert abs(a[key] - b[key]) <= a[f"{key}_error"], key
     # a 400 N, 60 s burn of 2000 kg: 12 m/s, nearly along the spin axis
     assert abs(a["delta_v_magnitude"] - 12.0) < 0.05 and a["pointing_error"] < 0.01
+    # the result itself carries the same figures (from the states at the burn's ends, the JSON's "burns")
+    (c,) = tr.extra["burns"]
+    assert all(c[k] == a[k] for k in ("pointing_error", "momentum_bias", "nutation", "delta_v_magnitude"))
 
 
 def test_planner_beats_the_naive_timing_tenfold():

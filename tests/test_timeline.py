@@ -128,7 +128,7 @@ def _check_against_reference(case, tr, ref_rtol=1e-13):
 
 def _random_timeline(rng, family: str, n_seg: int) -> Case:
     """A random timeline of one body family, 2-6 segments of every kind (coast, spin-up, spin-down, transverse
-    torque, burn), up to about 100 revolutions."""
+    torque, burn), up to about 100 revolutions (6 segments of up to 120 s at up to about 1 rad/s)."""
     if family == "sphere":
         I = np.full(3, rng.uniform(50.0, 500.0))
     elif family == "axisymmetric":
@@ -141,7 +141,7 @@ def _random_timeline(rng, family: str, n_seg: int) -> Case:
     segs = []
     for _ in range(n_seg):
         kind = rng.choice(["coast", "axial", "transverse", "burn"])
-        d = rng.uniform(5.0, 60.0)
+        d = rng.uniform(5.0, 120.0)  # up to about 100 revolutions over a timeline
         if kind == "coast":
             segs.append(Segment(duration=d, name="coast"))
         elif kind == "axial":
@@ -173,7 +173,7 @@ def test_sweep_random_timelines():
     """500 random timelines (2-6 segments, every family and kind): each within its accumulated error figure, or
     refused with a message."""
     rng = np.random.default_rng(20261223)
-    refused = 0
+    refused, revs = 0, []
     for i in range(500):
         family = ("sphere", "axisymmetric", "asymmetric")[i % 3]
         case = _random_timeline(rng, family, int(rng.integers(2, 7)))
@@ -182,8 +182,8 @@ def test_sweep_random_timelines():
         except CaseError:
             refused += 1
             continue
-        _check_against_reference(case, tr)
-    assert refused <= 25
+        revs.append(_check_against_reference(case, tr)[1])
+    assert refused <= 25 and max(revs) > 80  # the sweep reaches about 100 revolutions
 
 
 def test_exact_timeline_stays_at_round_off():

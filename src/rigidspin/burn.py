@@ -38,7 +38,7 @@ import numpy as np
 from .case import Case, CaseError
 from .trajectory import Trajectory
 
-__all__ = ["burn_report", "maneuver_figures", "plan", "PlanResult", "OBJECTIVES", "VARIABLES"]
+__all__ = ["burn_report", "burn_figures", "maneuver_figures", "plan", "PlanResult", "OBJECTIVES", "VARIABLES"]
 
 #: What :func:`plan` can minimise.
 OBJECTIVES = ("pointing", "bias")
@@ -83,27 +83,40 @@ def burn_report(case: Case, tr: Trajectory) -> list[dict[str, Any]]:
         if seg.force_body is None:
             continue
         i_s, i_e = _at(tr, float(b[k])), _at(tr, float(b[k + 1]))
-        m = case.segment_mass(k)
-        fz = float(seg.force_body[2])
-        n = (1.0 if fz >= 0 else -1.0) * tr.R_NB[i_s][:, 2]
-        dv = tr.velocity[i_e] - tr.velocity[i_s]
-        H = tr.R_NB[i_e] @ (case.inertia * tr.omega[i_e])
-        axis = tr.R_NB[i_e][:, 2]
-        e_dv = _err(tr, "velocity", i_s) + _err(tr, "velocity", i_e)
-        e_att = max(_err(tr, "attitude", i_s), _err(tr, "attitude", i_e))
-        e_h = e_att + float(np.max(case.inertia)) * _err(tr, "omega", i_e) / max(float(np.linalg.norm(H)), 1e-300)
-        nd = float(np.linalg.norm(dv))
-        out.append({
-            "segment": k + 1, "name": seg.name, "start": float(b[k]), "end": float(b[k + 1]),
-            "delta_v": dv.tolist(), "delta_v_magnitude": nd, "delta_v_error": e_dv,
-            "magnitude_error": nd - abs(fz) * float(b[k + 1] - b[k]) / m,
-            "pointing_error": _angle(dv, n), "pointing_error_error": e_dv / max(nd, 1e-300) + e_att,
-            "momentum_bias": _angle(H, n), "momentum_bias_error": e_h,
-            "nutation": _angle(axis, H), "nutation_error": e_h,
-        })
+        start = (tr.R_NB[i_s], tr.velocity[i_s])
+        end = (tr.R_NB[i_e], tr.omega[i_e], tr.velocity[i_e])
+        errs = {"velocity": (_err(tr, "velocity", i_s), _err(tr, "velocity", i_e)),
+                "attitude": (_err(tr, "attitude", i_s), _err(tr, "attitude", i_e)), "omega": _err(tr, "omega", i_e)}
+        out.append(burn_figures(case, k, start, end, errs))
     if not out:
         raise CaseError("segment: no burn (no segment has a [segment.force])")
     return out
+
+
+def burn_figures(case: Case, k: int, start, end, errs) -> dict[str, Any]:
+    """The figures of burn ``k`` (0-based segment) from its states: ``start = (R_NB, v)`` at its start, ``end =
+    (R_NB, omega, v)`` at its end, ``errs`` the error figures there (``velocity``, ``attitude``: (start, end);
+    ``omega``: end). See :func:`burn_report`."""
+    seg = case.segments[k]
+    b = case.boundaries
+    R_s, v_s = (np.asarray(x, dtype=float) for x in start)
+    R_e, w_e, v_e = (np.asarray(x, dtype=float) for x in end)
+    fz = float(seg.force_body[2])
+    n = (1.0 if fz >= 0 else -1.0) * R_s[:, 2]
+    dv = v_e - v_s
+    H = R_e @ (case.inertia * w_e)
+    e_dv = float(errs["velocity"][0] + errs["velocity"][1])
+    e_att = float(max(errs["attitude"]))
+    e_h = e_att + float(np.max(case.inertia)) * float(errs["omega"]) / max(float(np.linalg.norm(H)), 1e-300)
+    nd = float(np.linalg.norm(dv))
+    return {
+        "segment": k + 1, "name": seg.name, "start": float(b[k]), "end": float(b[k + 1]),
+        "delta_v": dv.tolist(), "delta_v_magnitude": nd, "delta_v_error": e_dv,
+        "magnitude_error": nd - abs(fz) * float(b[k + 1] - b[k]) / case.segment_mass(k),
+        "pointing_error": _angle(dv, n), "pointing_error_error": e_dv / max(nd, 1e-300) + e_att,
+        "momentum_bias": _angle(H, n), "momentum_bias_error": e_h,
+        "nutation": _angle(R_e[:, 2], H), "nutation_error": e_h,
+    }
 
 
 @dataclass(frozen=True)

@@ -216,7 +216,7 @@ def solve_timeline(case: Case, method: str | None = None, *, integrate_inherited
     acc_all = {p: np.empty(N) for p in PARTS if p != "velocity" or has_v}
     w, Rk, v = np.asarray(case.omega0, dtype=float), np.asarray(case.R0, dtype=float), np.asarray(case.v0, dtype=float)
     inherited = dict.fromkeys(PARTS, 0.0)
-    records, warnings, reasons = [], [], []
+    records, warnings, reasons, burns = [], [], [], []
     exact_parts = set(PARTS)
     single = None
     for k in range(n):
@@ -266,6 +266,13 @@ def solve_timeline(case: Case, method: str | None = None, *, integrate_inherited
                         "method": tr.method, "solution": tr.solution, "exact_parts": list(tr.exact_parts),
                         "reason": tr.reason})
         single = tr
+        at_end = not last or (t_local.size and t_local[-1] >= d * (1 - 4 * np.finfo(float).eps))
+        if seg.force_body is not None and at_end:  # a burn: its Delta-V, pointing error, bias (rigidspin.burn)
+            from .burn import burn_figures
+
+            burns.append(burn_figures(case, k, (Rk, v), (tr.R_NB[-1], tr.omega[-1], tr.velocity[-1]), {
+                "velocity": (inherited["velocity"], float(acc["velocity"][-1])),
+                "attitude": (inherited["attitude"], float(acc["attitude"][-1])), "omega": float(acc["omega"][-1])}))
         # the state at the segment's end, and the error it carries into the next
         w, Rk = tr.omega[-1], tr.R_NB[-1]
         if tr.velocity is not None:
@@ -273,7 +280,8 @@ def solve_timeline(case: Case, method: str | None = None, *, integrate_inherited
         inherited = {p: float(acc[p][-1]) if p in acc else 0.0 for p in PARTS}
     if n == 1 and single is not None:
         # a timeline of one segment: today's solve of the same inputs, with the segment's record added
-        return replace(single, extra={**single.extra, "segments": records}, case_name=case.name)
+        return replace(single, extra={**single.extra, "segments": records} | ({"burns": burns} if burns else {}),
+                       case_name=case.name)
     if not has_v:
         exact_parts.discard("velocity")
     traj = Trajectory(
@@ -282,7 +290,8 @@ def solve_timeline(case: Case, method: str | None = None, *, integrate_inherited
         exact_parts=tuple(p for p in PARTS if p in exact_parts),
         error_bound=acc_all, warnings=tuple(warnings), reason="timeline: " + "; ".join(reasons),
         case_name=case.name,
-        extra={"segments": records, "error_bound_kind": dict.fromkeys(acc_all, _KIND)},
+        extra={"segments": records, "error_bound_kind": dict.fromkeys(acc_all, _KIND)}
+        | ({"burns": burns} if burns else {}),
     )
     return replace(traj, **_euler312_of(traj))
 
