@@ -292,6 +292,25 @@ def timeline() -> None:
         f"{tr.error_bound['attitude'].max():.1e} rad): {t_an * 1e3:.2f} ms; plain solve_ivp DOP853 at rtol 1e-13, "
         f"segment by segment: {t_d * 1e3:.0f} ms (its attitude {e_d:.1e} rad from the closed forms): "
         f"{t_d / t_an:.0f}x")
+    # dispersed: final states of K timelines (the segments' kernels chained) against K single-phase final states
+    from rigidspin.batch import solve_dispersion
+
+    K = 100_000
+    spec = {"omega0": {"sigma": [1e-3, 1e-3, 0.0]}, "segment3": {"torque": {"sigma": [0.0, 0.0, 0.1]}}}
+    fin = case.replace(t=[760.0])
+    single = rigidspin.Case(inertia=case.inertia, omega0=[0.02, -0.01, 0.3], t=[150.0], torque_body=[0.0, 0.0, 2.0])
+    spec1 = {"omega0": {"sigma": [1e-3, 1e-3, 0.0]}, "torque": {"sigma": [0.0, 0.0, 0.1]}}
+    solve_dispersion(fin, spec, 200, 1)
+    solve_dispersion(single, spec1, 200, 1)  # warm-ups
+    t0 = time.perf_counter()
+    b = solve_dispersion(fin, spec, K, 1)
+    t_tl = time.perf_counter() - t0
+    t0 = time.perf_counter()
+    b1 = solve_dispersion(single, spec1, K, 1)
+    t_1 = time.perf_counter() - t0
+    say(f"- disperse, final states, K = {K:,}: the 4-segment timeline {t_tl / K * 1e6:.1f} us per sample "
+        f"({int(b.ok.sum())} ok), single-phase Theorem 2 {t_1 / K * 1e6:.1f} us per sample ({int(b1.ok.sum())} ok): "
+        f"{t_tl / t_1:.1f}x")
 
 
 def euler_poinsot_batch() -> None:
