@@ -44,6 +44,7 @@ def test_planner_beats_the_naive_timing_tenfold():
     assert [s.duration for s in again.segments[::2]] == [30.0, 30.0]
     assert np.array_equal(again.segments[2].torque_body, case.segments[2].torque_body)
     tr = rigidspin.solve(again)
+    assert not any("initial.velocity" in w for w in tr.warnings)  # the coast carries the burn's velocity
     figs = maneuver_figures(again, tr, 0, 2)
     assert abs(figs["pointing"] - r.after) <= 1e-3 * r.after
 

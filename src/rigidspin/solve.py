@@ -431,6 +431,12 @@ def solve(case: Case, method: str | None = None, *, verify: bool = False) -> Tra
     """
     if case.segments is not None:  # a timeline: each segment solved as a case of its own (rigidspin.timeline)
         return _solve_timeline(case, method, verify)
+    return _solve_phase(case, method, verify)
+
+
+def _solve_phase(case: Case, method: str | None, verify: bool = False, *, angles: bool = True) -> Trajectory:
+    """:func:`solve` of a single-phase case; ``angles=False`` leaves out the 3-1-2 angles computed from ``R_NB``
+    (a timeline forms them once from its whole attitude history)."""
     method = case.method if method is None else method
     _check_representable(case)
     if method == "auto":
@@ -442,7 +448,7 @@ def solve(case: Case, method: str | None = None, *, verify: bool = False) -> Tra
         traj = _run(solver, case)
     _check_finite(traj)
     changes: dict = {"reason": reason, "case_name": case.name}
-    if traj.euler312 is None:  # the 3-1-2 angles for every method, from R_NB
+    if traj.euler312 is None and angles:  # the 3-1-2 angles for every method, from R_NB
         changes.update(_euler312_of(traj))
     if case.force_body is None and np.any(case.v0 != 0):
         changes["warnings"] = (*traj.warnings, "initial.velocity is given but there is no [force]: the velocity "

@@ -134,7 +134,7 @@ def _own_errors(tr: Trajectory, has_v: bool) -> dict[str, NDArray]:
 
 def _sensitivity(sub: Case, tr: Trajectory, e_w: float, has_v: bool) -> dict[str, NDArray]:
     """The largest change per part, per unit of starting rate, of the segment's solution (by its own method)."""
-    from .solve import solve
+    from .solve import _solve_phase
 
     w0 = np.asarray(sub.omega0, dtype=float)
     delta = max(e_w, SENSITIVITY_STEP * max(float(np.linalg.norm(w0)), 1e-300))
@@ -142,7 +142,7 @@ def _sensitivity(sub: Case, tr: Trajectory, e_w: float, has_v: bool) -> dict[str
     for j in range(3):
         w = w0.copy()
         w[j] += delta
-        alt = solve(sub.replace(omega0=w), tr.method)
+        alt = _solve_phase(sub.replace(omega0=w), tr.method, angles=False)
         out["omega"] = np.maximum(out["omega"], np.linalg.norm(alt.omega - tr.omega, axis=1) / delta)
         out["attitude"] = np.maximum(out["attitude"], rotation_angle_between(alt.R_NB, tr.R_NB) / delta)
         if has_v and tr.velocity is not None:
@@ -201,7 +201,7 @@ def solve_timeline(case: Case, method: str | None = None, *, integrate_inherited
     rtol (the planner's scans: the closed forms, checked by integration at the optimum); it still warns.
     ``accumulate=False`` skips the error figures altogether (no sensitivity re-solves; ``error_bound`` NaN): the
     values alone, for the planner's scans."""
-    from .solve import _euler312_of, solve
+    from .solve import _euler312_of, _solve_phase
 
     if not case.segments:
         raise CaseError("segment: not a timeline (no segments)")
@@ -236,7 +236,7 @@ def solve_timeline(case: Case, method: str | None = None, *, integrate_inherited
         asked = method or seg.method or case.method
         try:
             sub = segment_case(case, k, w, Rk, v, t_local, asked)
-            tr = solve(sub, asked)
+            tr = _solve_phase(sub, asked, angles=n == 1)  # (one segment: today's result, angles included)
             acc = _accumulate(tr, sub, inherited, has_v, v) if accumulate else {
                 p: np.full(tr.t.size, np.nan) for p in acc_all}
             computed = {"omega", "attitude"} | ({"velocity"} if tr.velocity is not None else set())
@@ -244,7 +244,7 @@ def solve_timeline(case: Case, method: str | None = None, *, integrate_inherited
                     and not computed <= set(tr.exact_parts)):
                 ok, why = _assess_accumulated(tr, acc, case.rtol)
                 if not ok:  # the segment's own approximation is too coarse for what it inherits: integrate it
-                    tr = replace(solve(sub, "numerical"), reason=(
+                    tr = replace(_solve_phase(sub, "numerical", angles=n == 1), reason=(
                         f"auto: numerical integration (the accumulated error of {tr.solution} misses rtol: {why})"))
                     acc = _accumulate(tr, sub, inherited, has_v, v)
         except CaseError as exc:
@@ -259,7 +259,9 @@ def solve_timeline(case: Case, method: str | None = None, *, integrate_inherited
             vel[idx] = tr.velocity[:m] if tr.velocity is not None else v
         for p in acc_all:
             acc_all[p][idx] = acc[p][:m]
-        warnings += [f"{where}: {x}" for x in tr.warnings]
+        # (a coast after a burn starts with a velocity and no force: the timeline carries it, constant)
+        warnings += [f"{where}: {x}" for x in tr.warnings if not x.startswith("initial.velocity is given but there is "
+                                                                            "no [force]")]
         reasons.append(f"{label}: {tr.reason}")
         exact_parts &= set(tr.exact_parts) | ({"velocity"} if tr.velocity is None else set())
         records.append({"index": k + 1, "name": seg.name, "start": float(bounds[k]), "end": float(bounds[k + 1]),
