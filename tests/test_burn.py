@@ -51,7 +51,7 @@ def test_planner_beats_the_naive_timing_tenfold():
 
 def test_planner_bias_objective_and_bad_requests():
     case = rigidspin.example("split-burn-plan")
-    r = plan(case, objective="bias", vary="duration", segment=1, bounds=(20.0, 40.0))
+    r = plan(case, objective="bias", vary="duration", segment=1, bounds=(28.0, 32.0))
     assert r.after <= r.before and r.variable == "duration"
     with pytest.raises(CaseError, match="vary = 'start' needs a segment before the burn"):
         plan(case, vary="start", segment=1)

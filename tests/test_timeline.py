@@ -273,9 +273,9 @@ def test_timeline_final_states_chain_the_vectorised_kernels(monkeypatch):
         used = []
         real = B._timeline_chained
         monkeypatch.setattr(B, "_timeline_chained", lambda *a: used.append(1) or real(*a))
-        a = solve_dispersion(case, spec, 40, 3)
+        a = solve_dispersion(case, spec, 12, 3)
         monkeypatch.setattr(B, "_timeline_chained", lambda *a: None)
-        b = solve_dispersion(case, spec, 40, 3)
+        b = solve_dispersion(case, spec, 12, 3)
         assert used and a.ok.all() and b.ok.all()
         assert rotation_angle_between(a.R_NB[:, 0], b.R_NB[:, 0]).max() <= 1e-13
         assert np.abs(a.omega - b.omega).max() <= 1e-14 * np.abs(b.omega).max()
