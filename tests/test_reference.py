@@ -181,7 +181,17 @@ def test_solved_by_the_stated_closed_form(p):
     assert p.exact(p.case.t[:3]).solution == p.solution
 
 
-@pytest.mark.parametrize("p", PROBLEMS, ids=lambda p: p.id)
+def _one_per_solution(problems):
+    """Every problem, those after the first of each solution behind the slow marker (make sweep runs them all)."""
+    seen: set[str] = set()
+    out = []
+    for p in problems:
+        out.append(p if p.solution not in seen else pytest.param(p, marks=pytest.mark.slow, id=p.id))
+        seen.add(p.solution)
+    return out
+
+
+@pytest.mark.parametrize("p", _one_per_solution(PROBLEMS), ids=lambda p: p.id)
 def test_stated_accuracy_holds_and_is_what_is_measured(p):
     att, om = measure(p)
     assert att <= p.accuracy_attitude, f"attitude error {att:.3g} rad > stated {p.accuracy_attitude:g}"

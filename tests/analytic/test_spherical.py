@@ -25,10 +25,11 @@ rad = 1.0
 RTOL_REF = 1e-13
 
 
-@pytest.fixture(autouse=True, params=["auto", "numpy"])
+@pytest.fixture(autouse=True, params=["auto", pytest.param("numpy", marks=pytest.mark.slow)])
 def engine(request, monkeypatch):
     """Every check on both engines: "auto" (the compiled route of _spherical_nb where numba imports and it
-    covers the case, as solve uses it) and the numpy path, the tested reference of that kernel."""
+    covers the case, as solve uses it) and the numpy path, the tested reference of that kernel (make sweep; make
+    test compares the two engines directly, tests/analytic/test_spherical_nb.py)."""
     if request.param == "numpy":
         from rigidspin.analytic import spherical
 

@@ -30,10 +30,11 @@ from rigidspin.rotations import dcm_from_euler312, rotation_angle_between
 RAD = 1.0  # angles in rad
 
 
-@pytest.fixture(autouse=True, params=["auto", "numpy"])
+@pytest.fixture(autouse=True, params=["auto", pytest.param("numpy", marks=pytest.mark.slow)])
 def engine(request, monkeypatch):
     """Every check on both engines: "auto" (the compiled trajectory and estimate kernels of _thrusting_nb where
-    numba imports, as solve uses them) and the numpy path, the tested reference of those kernels."""
+    numba imports, as solve uses them) and the numpy path, the tested reference of those kernels (make sweep; make
+    test compares the two engines directly, tests/analytic/test_thrusting_nb.py)."""
     if request.param == "numpy":
         from rigidspin.analytic import thrusting
 

@@ -256,7 +256,8 @@ def test_parameter_mc_is_exact(seed):
 # ---------------------------------------------------------------------------
 
 
-@pytest.mark.parametrize("perm", PERMS)
+@pytest.mark.parametrize("perm", [q if i in (0, 3) else pytest.param(q, marks=pytest.mark.slow)
+                                  for i, q in enumerate(PERMS)])  # two orders in make test, all six in make sweep
 @pytest.mark.parametrize("axis", [0, 2])
 def test_near_minor_and_major_axis(perm, axis):
     rng = np.random.default_rng(100 + 10 * axis + PERMS.index(perm))
