@@ -438,26 +438,30 @@ def _timeline_block(case: Case, key: tuple[str, str], params: dict[str, NDArray]
             ck = _sample_case(case, params, k)
             with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
                 try:
-                    cp = ck.replace(segments=[dataclasses.replace(p, **{a: getattr(s_, a) for a in (
-                        "duration", "torque_body", "torque_rotating", "force_body", "mass")})
-                        for p, s_ in zip(pinned, ck.segments, strict=True)])
+                    cp = ck.replace(segments=[dataclasses.replace(s_, method=p.method)
+                                              for p, s_ in zip(pinned, ck.segments, strict=True)])
                     tr = solve_timeline(cp, None, accumulate=estimate)
                 except CaseError:  # the nominal's method does not apply to this sample: auto, per segment
                     tr = solve_timeline(ck, None if method == ck.method else method, accumulate=estimate)
         except (CaseError, ValueError, FloatingPointError, OverflowError, ZeroDivisionError) as exc:
             errors[k] = _relabel(str(exc), offset + k)
             continue
-        omega[k], R[k] = tr.omega, tr.R_NB
-        if vel is not None and tr.velocity is not None:
-            vel[k] = tr.velocity
-        f, kd = _figures_of(tr)
-        for p, x in f.items():
-            if p in figs:
-                figs[p][k] = x
-        kinds.update(kd)
+        _store(k, tr, omega, R, vel, figs, kinds)
         if _IN_BLOCK is not None:
             _IN_BLOCK(k + 1)
     return _block_result(K, key, omega, R, vel, figs, kinds, errors, params, parts, offset)
+
+
+def _store(k: int, tr, omega, R, vel, figs, kinds) -> None:
+    """Sample ``k``'s trajectory into a block's arrays: its states and its error figures (and their kinds)."""
+    omega[k], R[k] = tr.omega, tr.R_NB
+    if vel is not None and tr.velocity is not None:
+        vel[k] = tr.velocity
+    f, kd = _figures_of(tr)
+    for p, x in f.items():
+        if p in figs:
+            figs[p][k] = x
+    kinds.update(kd)
 
 
 def _segment_params(case: Case, params: Mapping[str, NDArray], j: int) -> dict[str, NDArray]:
@@ -573,14 +577,7 @@ def _solve_block_pinned(case: Case, key: tuple[str, str], params: dict[str, NDAr
         except (CaseError, ValueError, FloatingPointError, OverflowError, ZeroDivisionError) as exc:
             errors[k] = _relabel(str(exc), offset + k)
             return
-        omega[k], R[k] = tr.omega, tr.R_NB
-        if vel is not None and tr.velocity is not None:
-            vel[k] = tr.velocity
-        f, kd = _figures_of(tr)
-        for p, x in f.items():
-            if p in figs:
-                figs[p][k] = x
-        kinds.update(kd)
+        _store(k, tr, omega, R, vel, figs, kinds)
         if check and solver.method != "exact":
             good, why = assess(tr, ck.rtol)
             if not good:

@@ -172,6 +172,29 @@ def inertia_rule(inertia) -> list[str]:
     return out
 
 
+def _torque_at_zero(torque_body, torque_rotating) -> NDArray[np.float64]:
+    """Body torque at the start of a phase, N m: the body torque, the rotating one at its phase, or zeros."""
+    if torque_body is not None:
+        return np.array(torque_body)
+    if torque_rotating is not None:
+        m, _, ph = torque_rotating
+        return np.array([m * math.cos(ph), m * math.sin(ph), 0.0])
+    return np.zeros(3)
+
+
+def _loads_dict(torque_body, torque_rotating, force_body) -> dict[str, Any]:
+    """The ``torque`` and ``force`` tables of a phase (case or segment) in the TOML structure."""
+    d: dict[str, Any] = {}
+    if torque_body is not None:
+        d["torque"] = {"body": np.asarray(torque_body).tolist()}
+    elif torque_rotating is not None:
+        m, rate, ph = torque_rotating
+        d["torque"] = {"rotating": {"magnitude": m, "rate": rate, "phase": ph}}
+    if force_body is not None:
+        d["force"] = {"body": np.asarray(force_body).tolist()}
+    return d
+
+
 @dataclass(frozen=True, eq=False)
 class Segment:
     """One phase of a timeline: its duration and its own constant loads (CASES.md, ``[[segment]]``).
@@ -206,12 +229,7 @@ class Segment:
     @property
     def torque_at_zero(self) -> NDArray[np.float64]:
         """Body torque at the segment's start, N m (zeros for a coast)."""
-        if self.torque_body is not None:
-            return np.array(self.torque_body)
-        if self.torque_rotating is not None:
-            m, _, ph = self.torque_rotating
-            return np.array([m * math.cos(ph), m * math.sin(ph), 0.0])
-        return np.zeros(3)
+        return _torque_at_zero(self.torque_body, self.torque_rotating)
 
     def to_dict(self) -> dict[str, Any]:
         """The ``[[segment]]`` table of this segment."""
@@ -223,13 +241,7 @@ class Segment:
             d["mass"] = self.mass
         if self.method is not None:
             d["method"] = self.method
-        if self.torque_body is not None:
-            d["torque"] = {"body": np.asarray(self.torque_body).tolist()}
-        elif self.torque_rotating is not None:
-            m, rate, ph = self.torque_rotating
-            d["torque"] = {"rotating": {"magnitude": m, "rate": rate, "phase": ph}}
-        if self.force_body is not None:
-            d["force"] = {"body": np.asarray(self.force_body).tolist()}
+        d.update(_loads_dict(self.torque_body, self.torque_rotating, self.force_body))
         return d
 
 
@@ -484,12 +496,7 @@ class Case:
     @property
     def torque_at_zero(self) -> NDArray[np.float64]:
         """Body torque at ``t = 0``, N m (zeros when torque-free)."""
-        if self.torque_body is not None:
-            return np.array(self.torque_body)
-        if self.torque_rotating is not None:
-            m, _, ph = self.torque_rotating
-            return np.array([m * math.cos(ph), m * math.sin(ph), 0.0])
-        return np.zeros(3)
+        return _torque_at_zero(self.torque_body, self.torque_rotating)
 
     def replace(self, **changes: Any) -> Case:
         """A new validated case with some fields changed."""
@@ -576,13 +583,7 @@ class Case:
         d["body"] = {"inertia": self.inertia.tolist()}
         if self.mass is not None:
             d["body"]["mass"] = self.mass
-        if self.torque_body is not None:
-            d["torque"] = {"body": self.torque_body.tolist()}
-        elif self.torque_rotating is not None:
-            m, rate, ph = self.torque_rotating
-            d["torque"] = {"rotating": {"magnitude": m, "rate": rate, "phase": ph}}
-        if self.force_body is not None:
-            d["force"] = {"body": self.force_body.tolist()}
+        d.update(_loads_dict(self.torque_body, self.torque_rotating, self.force_body))
         d["initial"] = {"omega": self.omega0.tolist()}
         if self.euler312_0 is not None:
             d["initial"]["euler312"] = self.euler312_0.tolist()

@@ -885,16 +885,7 @@ def attitude_error_estimate(
     if np.any(tt < 0):
         raise ValueError("attitude_error_estimate needs times t >= 0")
     _params(inertia, torque, omega0)  # raises ValueError on bad input
-    P, _bad, _msgs = _params_arr(inertia, torque, omega0)
-    hi = np.array([float(tt.max()) if tt.size else 0.0])
-    if n_grid is None and _grid_size(hi, P) > MAX_ESTIMATE_GRID:
-        # The estimate integrates the nutation on a grid (3 points per radian); past
-        # MAX_ESTIMATE_GRID points its cost would grow with the horizon, so it is not
-        # computed there (NaN: unknown), rather than returned under-resolved.
-        return _within_grid(tt, P, scalar, lambda ts: attitude_error_estimate(ts, inertia, torque, omega0, euler0,
-                                                                              engine=engine))
-    g, drift, _dv = _drift_one(hi, P, inertia, torque, omega0, euler0, None, None, n_grid, "full", engine)
-    est = np.abs(np.interp(tt, g[0], drift[0]))
+    est, _vel = _estimates(tt, inertia, torque, omega0, euler0, None, None, n_grid, "full", engine)
     return est[0] if scalar else est
 
 
@@ -962,14 +953,7 @@ def velocity_error_estimate(
         raise ValueError("velocity_error_estimate needs times t >= 0")
     m = _check_velocity_options("exact", vz, mass)
     _params(inertia, torque, omega0)  # raises ValueError on bad input
-    P, _bad, _msgs = _params_arr(inertia, torque, omega0)
-    hi = np.array([float(tt.max()) if tt.size else 0.0])
-    if n_grid is None and _grid_size(hi, P) > MAX_ESTIMATE_GRID:
-        # as attitude_error_estimate: not computed where its grid would grow past the limit
-        return _within_grid(tt, P, scalar, lambda ts: velocity_error_estimate(ts, inertia, torque, omega0, euler0,
-                                                                              force, m, vz=vz, engine=engine))
-    g, _drift, dv = _drift_one(hi, P, inertia, torque, omega0, euler0, force, m, n_grid, vz, engine)
-    est = np.linalg.norm(np.stack([np.interp(tt, g[0], dv[0, :, j]) for j in range(3)], axis=-1), axis=-1)
+    _att, est = _estimates(tt, inertia, torque, omega0, euler0, force, m, n_grid, vz, engine)
     return est[0] if scalar else est
 
 
@@ -1003,32 +987,37 @@ def error_estimates(
         raise ValueError("error estimates need times t >= 0")
     m = _check_velocity_options("exact", vz, mass)
     _params(inertia, torque, omega0)  # raises ValueError on bad input
+    att, vel = _estimates(tt, inertia, torque, omega0, euler0, force, m, None, vz, engine)
+    return (att[0], vel[0]) if scalar else (att, vel)
+
+
+def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str, engine: str):
+    """The attitude (N,) and, with a force, velocity (N,) error estimates at the times ``tt`` (inputs already
+    checked): one grid for both (:func:`_drift_one`), interpolated to the times."""
     P, _bad, _msgs = _params_arr(inertia, torque, omega0)
     hi = np.array([float(tt.max()) if tt.size else 0.0])
-    if _grid_size(hi, P) > MAX_ESTIMATE_GRID:
+    if n_grid is None and _grid_size(hi, P) > MAX_ESTIMATE_GRID:
+        # The estimates integrate the nutation on a grid (3 points per radian); past MAX_ESTIMATE_GRID points
+        # its cost would grow with the horizon, so they are not computed there (NaN: unknown), rather than
+        # returned under-resolved; the times within the limit get them.
         ok = tt <= _horizon_for_grid(P, MAX_ESTIMATE_GRID)
-        att, vel = np.full(tt.shape, np.nan), np.full(tt.shape, np.nan)
+        att = np.full(tt.shape, np.nan)
+        vel = None if force is None else np.full(tt.shape, np.nan)
         if np.any(ok):
-            att[ok], vel[ok] = error_estimates(tt[ok], inertia, torque, omega0, euler0, force, m, vz=vz,
-                                               engine=engine)
-    else:
-        g, drift, dv = _drift_one(hi, P, inertia, torque, omega0, euler0, force, m, None, vz, engine)
-        att = np.abs(np.interp(tt, g[0], drift[0]))
-        vel = np.linalg.norm(np.stack([np.interp(tt, g[0], dv[0, :, j]) for j in range(3)], axis=-1), axis=-1)
-    return (att[0], vel[0]) if scalar else (att, vel)
+            a, v = _estimates(tt[ok], inertia, torque, omega0, euler0, force, mass, None, vz, engine)
+            att[ok] = a
+            if vel is not None:
+                vel[ok] = v
+        return att, vel
+    g, drift, dv = _drift_one(hi, P, inertia, torque, omega0, euler0, force, mass, n_grid, vz, engine)
+    att = np.abs(np.interp(tt, g[0], drift[0]))
+    if dv is None:
+        return att, None
+    return att, np.linalg.norm(np.stack([np.interp(tt, g[0], dv[0, :, j]) for j in range(3)], axis=-1), axis=-1)
 
 
 #: Largest internal grid of :func:`attitude_error_estimate` (beyond, the estimate is NaN).
 MAX_ESTIMATE_GRID = 200_001
-
-
-def _within_grid(tt, P, scalar, estimate):
-    """An estimate where its grid stays within MAX_ESTIMATE_GRID points (``estimate(times)``), NaN beyond."""
-    ok = tt <= _horizon_for_grid(P, MAX_ESTIMATE_GRID)
-    est = np.full(tt.shape, np.nan)
-    if np.any(ok):
-        est[ok] = estimate(tt[ok])
-    return est[0] if scalar else est
 
 
 def _horizon_for_grid(P, n: int) -> float:
