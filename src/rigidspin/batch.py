@@ -387,8 +387,9 @@ def _sample_case(case: Case, params: Mapping[str, NDArray], k: int) -> Case:
             segs[j] = dataclasses.replace(segs[j], **{attr: val})
         top["segments"] = segs
         if any(m.group(2) == "duration" for m, _ in seg_vals):
-            new_b = np.concatenate([[0.0], np.cumsum([sg.duration for sg in segs])])
-            top["t"] = np.interp(case.t, case.boundaries, new_b)
+            from .timeline import moved_times
+
+            top["t"] = moved_times(case, segs)
     return case.replace(**top)
 
 

@@ -150,12 +150,13 @@ class PlanResult:
 def _retimed(case: Case, k: int, variable: str, value: float) -> Case:
     """The timeline with segment k's duration (or, for "start", segment k-1's) set to ``value``; every output time
     moves with its segment (stretched with the changed one), the boundaries stay output times."""
+    from .case import segment_boundaries
+    from .timeline import moved_times
+
     j = k if variable == "duration" else k - 1
     segs = list(case.segments)
-    old_b = case.boundaries
     segs[j] = replace(segs[j], duration=float(value))
-    new_b = np.concatenate([[0.0], np.cumsum([s.duration for s in segs])])
-    return case.replace(segments=segs, t=np.union1d(np.interp(case.t, old_b, new_b), new_b))
+    return case.replace(segments=segs, t=np.union1d(moved_times(case, segs), segment_boundaries(segs)))
 
 
 def maneuver_figures(case: Case, tr: Trajectory, first: int, last: int) -> dict[str, float]:

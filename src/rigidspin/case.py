@@ -182,6 +182,11 @@ def _torque_at_zero(torque_body, torque_rotating) -> NDArray[np.float64]:
     return np.zeros(3)
 
 
+def segment_boundaries(segments) -> NDArray[np.float64]:
+    """The boundaries from 0 of segments in order (cumulative durations, s): :attr:`Case.boundaries`."""
+    return np.concatenate([[0.0], np.cumsum([sg.duration for sg in segments])])
+
+
 def _loads_dict(torque_body, torque_rotating, force_body) -> dict[str, Any]:
     """The ``torque`` and ``force`` tables of a phase (case or segment) in the TOML structure."""
     d: dict[str, Any] = {}
@@ -474,7 +479,7 @@ class Case:
         time for a single-phase case)."""
         if self.segments is None:
             return np.array([0.0, float(self.t[-1])])
-        return np.concatenate([[0.0], np.cumsum([seg.duration for seg in self.segments])])
+        return segment_boundaries(self.segments)
 
     def segment_mass(self, k: int) -> float | None:
         """The mass during segment ``k`` (0-based): the last one stated by it or an earlier segment, else the body's."""

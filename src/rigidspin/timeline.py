@@ -45,11 +45,12 @@ from dataclasses import replace
 import numpy as np
 from numpy.typing import NDArray
 
-from .case import Case, CaseError, Segment
+from .case import Case, CaseError, Segment, segment_boundaries
 from .rotations import rotation_angle_between
 from .trajectory import Trajectory
 
-__all__ = ["solve_timeline", "segment_case", "numerical_timeline", "ROUNDOFF", "PARTS"]
+__all__ = ["solve_timeline", "segment_case", "numerical_timeline", "moved_times", "segment_boundaries",
+           "ROUNDOFF", "PARTS"]
 
 #: Relative round-off of an exact closed form per part, as its own error figure in a timeline: the attitude
 #: ``ROUNDOFF (1 + |omega|max t)`` rad, omega ``ROUNDOFF |omega|max``, velocity ``ROUNDOFF (|v|max + 1)``.
@@ -75,6 +76,12 @@ def _times_of(case: Case) -> list[NDArray[np.intp]]:
         out.append(np.arange(lo, hi))
         lo = hi
     return out
+
+
+def moved_times(case: Case, segments) -> NDArray[np.float64]:
+    """The case's output times moved with their segments to the durations of ``segments`` (each keeps its place in
+    its segment, stretched with it)."""
+    return np.interp(case.t, case.boundaries, segment_boundaries(segments))
 
 
 def segment_case(case: Case, k: int, omega0, R0, v0, t_local, method: str | None = None) -> Case:
