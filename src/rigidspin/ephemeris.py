@@ -1,0 +1,168 @@
+"""A solved case as a function of time: the attitude, rate and spin acceleration at any time of its span.
+
+What the adapters need (:mod:`rigidspin.orekit`'s attitude provider, the SPICE CK writer's adaptive
+sampling): a case's motion at times nobody listed in advance. :func:`ephemeris` solves the case once, as
+:func:`rigidspin.solve` would, to fix which solution each phase uses (``auto``'s choice, made for the case's
+whole horizon, is then pinned: an evaluation at one time uses the same published solution as the solve of the
+case), and for a timeline the state at each segment boundary. :meth:`Ephemeris.at` then evaluates that
+solution at any times in ``[0, span]``: a closed form directly at those times (integration, where that is
+the chosen method, from the phase's start).
+
+The span is the case's last output time: ``auto`` chose and assessed its
+solution for that horizon, so a time past it (or before 0) is refused, never extrapolated.
+
+The spin acceleration is Euler's equation at the solution's state,
+``omega_dot = I^-1 (M(t) - omega x I omega)`` (body components, rad/s^2), with the phase's own torque at that
+time (a rotating torque at its phase): the derivative of the closed form for an exact solution, the full
+equations' derivative at the approximate state for a spin-up approximation.
+
+Example::
+
+    from rigidspin import example
+    from rigidspin.ephemeris import ephemeris
+    e = ephemeris(example("galileo-timeline"))
+    s = e.at([10.0, 3600.0])          # s.R_NB, s.omega, s.omega_dot, s.trajectory
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .case import Case, CaseError
+from .trajectory import Trajectory
+
+__all__ = ["Ephemeris", "State", "ephemeris"]
+
+
+class State(NamedTuple):
+    """The motion at the asked times (in the order asked): ``R_NB`` (N, 3, 3) body to inertial, ``omega``
+    (N, 3) rad/s and ``omega_dot`` (N, 3) rad/s^2 in body components."""
+
+    t: NDArray[np.float64]
+    R_NB: NDArray[np.float64]
+    omega: NDArray[np.float64]
+    omega_dot: NDArray[np.float64]
+
+
+def _torque(torque_body, torque_rotating, t: NDArray) -> NDArray:
+    """Body torque at local times ``t`` (N, 3), N m."""
+    if torque_body is not None:
+        return np.broadcast_to(np.asarray(torque_body, dtype=float), (t.size, 3))
+    if torque_rotating is not None:
+        m, rate, ph = torque_rotating
+        a = rate * t + ph
+        return np.stack([m * np.cos(a), m * np.sin(a), np.zeros_like(a)], axis=1)
+    return np.zeros((t.size, 3))
+
+
+@dataclass(frozen=True, eq=False)
+class _Phase:
+    start: float
+    end: float
+    case: Case  # the phase as a single-phase case from its start state (its t: the phase's end)
+    method: str
+    solution: str
+
+
+class Ephemeris:
+    """A solved case, evaluated at any times of ``[0, span]`` (module docstring). Build with :func:`ephemeris`.
+
+    Attributes
+    ----------
+    case : Case
+    span : float
+        The last time that may be asked, s.
+    trajectory : Trajectory
+        The solve of the case at its own output times (its error figures are the case's).
+    phases : list of (start, end, method, solution)
+        One per segment (one for a single-phase case).
+    """
+
+    def __init__(self, case: Case, method: str | None = None):
+        from .solve import solve
+
+        self.case = case
+        tr = solve(case, method)
+        self.trajectory: Trajectory = tr
+        self.span = float(case.t[-1])
+        if case.segments is None:
+            pinned = case.replace(t=np.array([self.span]), method=tr.method)
+            self._phases = [_Phase(0.0, self.span, pinned, tr.method, tr.solution)]
+        else:
+            self._phases = self._timeline_phases(case, tr)
+
+    @staticmethod
+    def _timeline_phases(case: Case, tr: Trajectory) -> list[_Phase]:
+        from dataclasses import replace
+
+        from .solve import solve
+        from .timeline import segment_case
+
+        methods = [r["method"] for r in tr.extra["segments"]]
+        # the segments that start after the last output time are not solved (and may not be asked)
+        n = len(methods)
+        segs = tuple(replace(sg, method=m) for sg, m in zip(case.segments[:n], methods, strict=True))
+        b = case.boundaries
+        pinned = case.replace(segments=segs, t=b[:n])
+        at_starts = solve(pinned)  # the state at each segment's start, by the same segment solves
+        phases = []
+        v_all = at_starts.velocity
+        for k in range(n):
+            # the first segment from the case's own initial state (a closed form at t = 0 returns it only to
+            # round-off), the others from the end of the segment before, as solve_timeline carries it
+            w0, R0 = (case.omega0, case.R0) if k == 0 else (at_starts.omega[k], at_starts.R_NB[k])
+            v0 = v_all[k] if v_all is not None and k > 0 else case.v0
+            sub = segment_case(pinned, k, w0, R0, v0, np.array([b[k + 1] - b[k]]), methods[k])
+            phases.append(_Phase(float(b[k]), float(b[k + 1]), sub, methods[k], tr.extra["segments"][k]["solution"]))
+        return phases
+
+    @property
+    def phases(self) -> list[tuple[float, float, str, str]]:
+        return [(p.start, p.end, p.method, p.solution) for p in self._phases]
+
+    @property
+    def solution(self) -> str:
+        return self.trajectory.solution
+
+    def check_times(self, t: ArrayLike, what: str = "t") -> NDArray[np.float64]:
+        """``t`` as a float array, refused (CaseError naming ``what``) when not finite or outside ``[0, span]``."""
+        t = np.atleast_1d(np.asarray(t, dtype=float))
+        if not np.all(np.isfinite(t)):
+            raise CaseError(f"{what}: times must be finite")
+        if t.size and (t.min() < 0 or t.max() > self.span):
+            bad = t.min() if t.min() < 0 else t.max()
+            raise CaseError(f"{what}: {bad:.17g} s is outside the solved span 0 .. {self.span:.17g} s of case "
+                            f"{self.case.name!r} (a longer time.stop solves a longer span; nothing is extrapolated)")
+        return t
+
+    def at(self, t: ArrayLike) -> State:
+        """The motion at times ``t`` (s from the case's t = 0, any order, inside ``[0, span]``)."""
+        from .solve import _solve_phase
+
+        t = self.check_times(t)
+        R = np.empty((t.size, 3, 3))
+        w = np.empty((t.size, 3))
+        wd = np.empty((t.size, 3))
+        I = np.asarray(self.case.inertia, dtype=float)
+        n = len(self._phases)
+        k_of = np.clip(np.searchsorted([p.end for p in self._phases], t, side="left"), 0, n - 1)
+        for k in np.unique(k_of):
+            p = self._phases[k]
+            sel = np.flatnonzero(k_of == k)
+            local = np.clip(t[sel] - p.start, 0.0, p.end - p.start)
+            order = np.argsort(local, kind="stable")
+            tr = _solve_phase(p.case.replace(t=local[order]), p.method, angles=False)
+            idx = sel[order]
+            R[idx], w[idx] = tr.R_NB, tr.omega
+            M = _torque(p.case.torque_body, p.case.torque_rotating, local[order])
+            wd[idx] = (M - np.cross(tr.omega, tr.omega * I)) / I
+        return State(t, R, w, wd)
+
+
+def ephemeris(case: Case, method: str | None = None) -> Ephemeris:
+    """Solve ``case`` (as :func:`rigidspin.solve` with ``method``) and return its :class:`Ephemeris`."""
+    return Ephemeris(case, method)
