@@ -17,6 +17,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .case import METHODS, Case, CaseError, load_case
+from .formats.aem import EPOCH
 from .examples import example, example_names, example_text
 from .solve import MethodError, solve
 from .trajectory import Trajectory
@@ -84,7 +85,10 @@ def _verify_line(traj: Trajectory) -> str:
 
 
 #: ``solve -o`` extensions and the format each writes.
-OUTPUT_FORMATS = {".json": "json", ".csv": "csv", ".aem": "aem", ".npz": "npz", ".txt": "table"}
+OUTPUT_FORMATS = {".json": "json", ".csv": "csv", ".aem": "aem", ".npz": "npz", ".txt": "table", ".bc": "ck",
+                  ".apm": "apm", ".acm": "acm"}
+#: Formats written from the case itself (a file, never stdout).
+_FILE_ONLY = ("npz", "ck", "apm", "acm")
 
 
 def _output_format(fmt: str | None, out: str | None) -> str:
@@ -105,16 +109,33 @@ def _cmd_solve(a: argparse.Namespace) -> int:
     if a.time_budget is not None:
         case = case.replace(time_budget=a.time_budget)
     fmt = _output_format(a.format, a.output)
-    if fmt == "npz" and not a.output:
-        raise CaseError("--format npz: needs -o FILE.npz (it is not text)")
+    if fmt in _FILE_ONLY and not a.output:
+        raise CaseError(f"--format {fmt}: needs -o FILE (it is written to a file)")
+    if a.ck_tol is not None and fmt != "ck":
+        raise CaseError("--ck-tol: applies to -o FILE.bc (a SPICE CK) only")
     traj = solve(case, a.method, verify=a.verify)
-    if fmt in ("aem", "npz"):
+    if fmt == "ck":
+        from .formats.ck import write_ck
+
+        files = write_ck(a.output, case, tol=1e-8 if a.ck_tol is None else a.ck_tol, method=a.method,
+                         epoch=a.epoch or EPOCH)
+        e = files.interpolation_error
+        print(f"wrote {files.ck} ({files.records} records; between them within {e['attitude']:.1e} rad, "
+              f"{e['omega']:.1e} rad/s of the solution), {files.sclk.name} (SCLK {files.spacecraft}), "
+              f"{files.fk.name} (frame {files.frame})", file=sys.stderr)
+    elif fmt in ("apm", "acm"):
+        from .formats.adm import write_acm, write_apm
+
+        (write_apm if fmt == "apm" else write_acm)(a.output, traj, case, epoch=a.epoch or EPOCH)
+        print(f"wrote {a.output}", file=sys.stderr)
+    elif fmt in ("aem", "npz"):
         from .formats import write_trajectory
 
-        write_trajectory(a.output, traj, fmt=fmt, meta={"inputs": _inputs(case)}) if a.output else \
-            _write(_aem(traj, case), None)
         if a.output:
+            write_trajectory(a.output, traj, fmt=fmt, meta={"inputs": _inputs(case)}, epoch=a.epoch or EPOCH)
             print(f"wrote {a.output}", file=sys.stderr)
+        else:
+            _write(_aem(traj, case, a.epoch or EPOCH), None)
     else:
         _write(_format(traj, fmt, case, every_row=bool(a.output)), a.output)
     if a.verify:
@@ -136,11 +157,11 @@ def _cmd_plan(a: argparse.Namespace) -> int:
     return 0
 
 
-def _aem(traj: Trajectory, case: Case) -> str:
+def _aem(traj: Trajectory, case: Case, epoch: str = EPOCH) -> str:
     from .formats import trajectory_text
 
     return trajectory_text(traj, "aem", {"case": traj.case_name, "solution": traj.solution,
-                                         "inputs": _inputs(case)})
+                                         "inputs": _inputs(case)}, epoch=epoch)
 
 
 def _compare_table(a: Trajectory, b: Trajectory) -> str:
@@ -237,9 +258,16 @@ def _parser() -> argparse.ArgumentParser:
     s = sub.add_parser("solve", help="solve a case file and print or write the result")
     s.add_argument("case", help=case_help)
     s.add_argument("--method", choices=METHODS, default=None, help=method_help)
-    s.add_argument("--format", choices=("json", "csv", "aem", "npz", "table"), default=None,
+    s.add_argument("--format", choices=("json", "csv", "aem", "npz", "table", "ck", "apm", "acm"), default=None,
                    help="output format (default: from the -o file's extension: .json, .csv, .aem (CCSDS attitude "
-                        "ephemeris), .npz, .txt (table); without -o, the table)")
+                        "ephemeris), .npz, .txt (table), .bc (SPICE CK type 3, with its .tsc SCLK and .tf frame "
+                        "kernel beside it), .apm / .acm (CCSDS attitude parameter / comprehensive message); "
+                        "without -o, the table)")
+    s.add_argument("--ck-tol", type=float, default=None, metavar="RAD",
+                   help="-o .bc: largest attitude error of SPICE's interpolation between the CK's records "
+                        "(default 1e-8 rad); the records are placed so that it holds")
+    s.add_argument("--epoch", default=None, metavar="ISO",
+                   help=f"-o .aem/.bc/.apm/.acm: the TAI calendar instant of t = 0 (default {EPOCH})")
     s.add_argument("-o", "--output", help="write to this file instead of stdout")
     s.add_argument("--verify", action="store_true", help="re-check against numerical integration at a few times")
     s.add_argument("--time-budget", type=float, default=None, metavar="SECONDS",

@@ -5,8 +5,10 @@ sampling): a case's motion at times nobody listed in advance. :func:`ephemeris` 
 :func:`rigidspin.solve` would, to fix which solution each phase uses (``auto``'s choice, made for the case's
 whole horizon, is then pinned: an evaluation at one time uses the same published solution as the solve of the
 case), and for a timeline the state at each segment boundary. :meth:`Ephemeris.at` then evaluates that
-solution at any times in ``[0, span]``: a closed form directly at those times (integration, where that is
-the chosen method, from the phase's start).
+solution at any times in ``[0, span]``: a closed form directly at those times; a phase whose chosen method
+is integration is integrated from its start at DOP853 rtol :data:`NUMERICAL_RTOL` (tighter than the solve
+may have: a step sequence depends on the times asked, and evaluations at different times must agree far
+below the adapters' tolerances).
 
 The span is the case's last output time: ``auto`` chose and assessed its
 solution for that horizon, so a time past it (or before 0) is refused, never extrapolated.
@@ -26,7 +28,7 @@ Example::
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import NamedTuple
 
 import numpy as np
@@ -35,7 +37,10 @@ from numpy.typing import ArrayLike, NDArray
 from .case import Case, CaseError
 from .trajectory import Trajectory
 
-__all__ = ["Ephemeris", "State", "ephemeris"]
+__all__ = ["Ephemeris", "State", "ephemeris", "NUMERICAL_RTOL"]
+
+#: DOP853 tolerance of a phase that is integrated (``numerical``) when it is evaluated at asked times.
+NUMERICAL_RTOL = 1e-12
 
 
 class State(NamedTuple):
@@ -94,11 +99,14 @@ class Ephemeris:
             self._phases = [_Phase(0.0, self.span, pinned, tr.method, tr.solution)]
         else:
             self._phases = self._timeline_phases(case, tr)
+        # an integrated phase is integrated again from its start at each evaluation: tightly, so that
+        # evaluations at different times agree (a step sequence depends on the times asked) far below any
+        # interpolation tolerance of the adapters
+        self._phases = [replace(p, case=p.case.replace(rtol=min(p.case.rtol, NUMERICAL_RTOL * 100)))
+                        if p.method == "numerical" else p for p in self._phases]
 
     @staticmethod
     def _timeline_phases(case: Case, tr: Trajectory) -> list[_Phase]:
-        from dataclasses import replace
-
         from .solve import solve
         from .timeline import segment_case
 

@@ -157,8 +157,9 @@ def read_trajectory(path: str | Path, *, fmt: str | None = None, t0: str | None 
     return read_json(path, quaternion_tol=quaternion_tol)
 
 
-def trajectory_text(traj, fmt: str, meta: dict[str, Any] | None = None) -> str:
-    """Text of a Trajectory in a text format (``aem``, ``csv``, ``json``); ``meta`` goes into the header."""
+def trajectory_text(traj, fmt: str, meta: dict[str, Any] | None = None, *, epoch: str = EPOCH) -> str:
+    """Text of a Trajectory in a text format (``aem``, ``csv``, ``json``); ``meta`` goes into the header;
+    ``epoch`` (AEM): the TAI calendar instant of t = 0."""
     if fmt == "aem":
         left = [n for n, present in (("velocity", traj.velocity is not None), ("euler312", traj.euler312 is not None),
                                      ("error bounds", bool(traj.error_bound)), ("warnings", bool(traj.warnings)))
@@ -166,7 +167,8 @@ def trajectory_text(traj, fmt: str, meta: dict[str, Any] | None = None) -> str:
         if left:  # AEM carries the attitude and the body rate: say what else the result had
             meta = {**(meta or {}), "not_in_this_file": ", ".join(left) + " (an AEM carries attitude and angular "
                     "velocity only; -o .json, .csv or .npz carry every part)"}
-        return aem_text(traj.t, traj.R_NB, traj.omega, meta, object_name=(meta or {}).get("reference", traj.case_name))
+        return aem_text(traj.t, traj.R_NB, traj.omega, meta, object_name=(meta or {}).get("reference", traj.case_name),
+                        epoch=epoch)
     if fmt == "csv":
         return csv_text(traj.t, traj.R_NB, traj.omega, meta)
     if fmt == "json":
@@ -210,7 +212,8 @@ def _result_meta(traj) -> dict[str, Any]:
     return d
 
 
-def write_trajectory(path: str | Path, traj, *, fmt: str | None = None, meta: dict[str, Any] | None = None) -> Path:
+def write_trajectory(path: str | Path, traj, *, fmt: str | None = None, meta: dict[str, Any] | None = None,
+                     epoch: str = EPOCH) -> Path:
     """Write a :class:`~rigidspin.trajectory.Trajectory` as AEM, CSV, NPZ or JSON (by extension unless ``fmt``).
 
     ``meta`` (the reference's metadata, the case, ...) goes into the file's header. Returns the path.
@@ -230,7 +233,7 @@ def write_trajectory(path: str | Path, traj, *, fmt: str | None = None, meta: di
         if f == "npz":
             write_npz(p, traj.t, traj.R_NB, traj.omega, {**_result_meta(traj), **m}, **_result_arrays(traj))
         else:
-            p.write_text(trajectory_text(traj, f, m), encoding="utf-8")
+            p.write_text(trajectory_text(traj, f, m, epoch=epoch), encoding="utf-8")
     except OSError as exc:
         raise CaseError(f"-o {path}: cannot write ({exc.strerror or exc})") from None
     return p
