@@ -17,8 +17,8 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from .case import METHODS, Case, CaseError, load_case
-from .formats.aem import EPOCH
 from .examples import example, example_names, example_text
+from .formats.aem import EPOCH
 from .solve import MethodError, solve
 from .trajectory import Trajectory
 

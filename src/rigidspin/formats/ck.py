@@ -111,7 +111,8 @@ def _sclk_text(sc: int, t: NDArray, et: NDArray, epoch: str, err: float) -> str:
     code = -sc  # SCLK variables are named by the positive code (NAIF id -999 -> _999)
     rate = np.append(np.diff(et) / np.diff(t), (et[-1] - et[-2]) / (t[-1] - t[-2]) if t.size > 1 else 1.0)
     pos = lambda x: np.format_float_positional(float(x), unique=True, trim="0")  # noqa: E731 (no exponent)
-    coeff = [f"    {int(round(tk * TICKS_PER_SECOND))}  {pos(e)}  {pos(r)}" for tk, e, r in zip(t, et, rate, strict=True)]
+    coeff = [f"    {int(round(tk * TICKS_PER_SECOND))}  {pos(e)}  {pos(r)}"
+             for tk, e, r in zip(t, et, rate, strict=True)]
     today = _dt.date.today().isoformat()
     return "\n".join([
         "KPL/SCLK", "",
@@ -288,7 +289,7 @@ def write_ck(path: str | Path, source: Any, *, tol: float = 1e-8, epoch: str = E
     if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
         raise CaseError(f"--ck-tol: must be a finite number > 0 (rad), got {tol!r}")
     if not (isinstance(spacecraft, int) and spacecraft < 0 and spacecraft > -2_000_000):
-        raise CaseError(f"--ck-spacecraft: a NAIF spacecraft id must be a negative integer > -2000000, got {spacecraft!r}")
+        raise CaseError(f"spacecraft: a NAIF spacecraft id must be a negative integer > -2000000, got {spacecraft!r}")
     eph = source if isinstance(source, Ephemeris) else Ephemeris(source, method) if isinstance(source, Case) else None
     if eph is None:
         raise CaseError("-o .bc: a CK is written from a case (it samples the solution where SPICE's interpolation "
@@ -428,7 +429,8 @@ def ck_attitude(path: str | Path, t, *, instrument: int | None = None, base_fram
             try:
                 cmat, av, _ = sp.ckgpav(inst, float(x) * TICKS_PER_SECOND, 0.0, base_frame)
             except NotFoundError:
-                raise CaseError(f"t: {x:.17g} s is outside the CK's coverage ({data.t[0]:.17g} .. {data.t[-1]:.17g} s)")
+                raise CaseError(f"t: {x:.17g} s is outside the CK's coverage ({data.t[0]:.17g} .. {data.t[-1]:.17g} "
+                                "s)") from None
             R[k] = np.array(cmat).T
             w[k] = R[k].T @ np.array(av)
     finally:
