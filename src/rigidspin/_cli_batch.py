@@ -26,7 +26,7 @@ __all__ = ["register", "read_table", "summary_text", "PERCENTILES"]
 #: Percentiles printed by ``summarize`` (99.73: the 3-sigma level of a Gaussian).
 PERCENTILES = (1.0, 50.0, 99.0, 99.73)
 
-_OUT = (".npz", ".csv", ".parquet")
+_OUT = (".npz", ".csv", ".parquet", ".acm")
 
 
 def _read_spec(path: str) -> dict:
@@ -125,7 +125,12 @@ def _cmd_disperse(a: argparse.Namespace) -> int:
         if client is not None:
             client.close()
     suffix = out.suffix.lower()
-    if suffix == ".npz":
+    if suffix == ".acm":  # the nominal attitude history and the dispersion's covariance per output time
+        from .formats.adm import write_acm
+        from .solve import solve
+
+        write_acm(out, solve(case, a.method), case, dispersion=res)
+    elif suffix == ".npz":
         res.to_npz(str(out))
     elif suffix == ".parquet":
         res.to_parquet(str(out))
@@ -136,8 +141,9 @@ def _cmd_disperse(a: argparse.Namespace) -> int:
     if bad:
         k = int(np.flatnonzero(~res.ok)[0])
         msg = re.sub(r"^sample \d+: ", "", res.errors[k])
-        where = " (every message is in the .npz array 'errors')" if suffix == ".npz" else \
-            " (every message is in the 'error' column)"
+        where = {".npz": " (every message is in the .npz array 'errors')",
+                 ".acm": " (left out of the covariance; -o .npz keeps every message)"}.get(
+            suffix, " (every message is in the 'error' column)")
         print(f"rigidspin: {bad} samples failed{where}; the first, sample {k}: {msg}", file=sys.stderr)
     if bad == len(res.errors):
         hint = ""
@@ -216,7 +222,7 @@ def read_table(path: str | Path) -> tuple[dict[str, np.ndarray], dict[str, str]]
             raise CaseError(f"OUT {p}: no table in this .npz (not written by rigidspin disperse)")
         units = {n: _INPUT_UNITS.get(re.sub(r"_[123]$", "", n), UNITS.get(n, "-")) for n in cols}
         return cols, units
-    raise CaseError(f"OUT {p}: unknown extension {suffix or '(none)'!r}; use one of {', '.join(_OUT)}")
+    raise CaseError(f"OUT {p}: unknown extension {suffix or '(none)'!r}; use one of {', '.join(_OUT[:3])}")
 
 
 def _inputs(cols: dict) -> list[str]:
