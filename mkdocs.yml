@@ -28,6 +28,7 @@ nav:
       - Validating an integrator: tutorials/validate_integrator.md
       - Monte Carlo dispersion: tutorials/monte_carlo.md
       - Maneuver timelines and burn planning: tutorials/timelines.md
+      - Using rigidspin from Orekit and SPICE: tutorials/orekit_spice.md
   - Theory:
       - theory/index.md
       - Sphere (Romano Sec. 3): theory/sphere.md

@@ -26,7 +26,7 @@ DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent
 
 #: Tutorial scripts (docs/examples/NAME.py) and the page each becomes (tutorials/NAME.md).
-TUTORIALS = ("spinup_galileo", "validate_integrator", "monte_carlo", "timelines")
+TUTORIALS = ("spinup_galileo", "validate_integrator", "monte_carlo", "timelines", "orekit_spice")
 
 
 # ----------------------------------------------------------------------------- CLI reference

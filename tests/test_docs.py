@@ -147,6 +147,16 @@ def test_tutorial_timelines(tmp_path) -> None:
     assert (tmp_path / "galileo_timeline.png").stat().st_size > 0
 
 
+@pytest.mark.slow  # the tutorials run at every docs build; the adapters have their own tests in make test
+def test_tutorial_orekit_spice(tmp_path) -> None:
+    out = _run_tutorial("orekit_spice", tmp_path)
+    if "SPICE part skipped" not in out:
+        assert _num(r"at 200 random times against the solution: ([\d.e+-]+) rad", out) <= 1e-8
+    if "Orekit part skipped" not in out:
+        assert _num(r"their attitude against rigidspin.solve: ([\d.e+-]+) rad", out) <= 1e-12
+        assert "Orekit's ACM parser: 3 ATT blocks" in out
+
+
 def test_cli_reference_generator() -> None:
     md = docgen.cli_reference()
     from rigidspin.cli import _parser

@@ -33,7 +33,7 @@ __version__ = "0.1.0"
 
 #: Submodules reachable as attributes without an explicit import (``rigidspin.batch.solve_batch``).
 _SUBMODULES = ("batch", "reference", "validate", "formats", "special", "analytic", "numerical", "rotations", "plots",
-               "timeline", "burn")
+               "timeline", "burn", "ephemeris")
 
 
 #: Top-level names imported from their module on first use (the batch module is not needed by a plain solve).

@@ -131,7 +131,9 @@ def read_trajectory(path: str | Path, *, fmt: str | None = None, t0: str | None 
     Parameters
     ----------
     path : str or Path
-        ``.aem`` (CCSDS AEM, KVN), ``.csv``, ``.npz`` or ``.json`` (rigidspin's output).
+        ``.aem`` (CCSDS AEM, KVN), ``.csv``, ``.npz`` or ``.json`` (rigidspin's output); also ``.acm``
+        (CCSDS ACM, :func:`~rigidspin.formats.adm.read_acm`) and ``.bc`` (a SPICE CK written by rigidspin,
+        :func:`~rigidspin.formats.ck.read_ck`).
     fmt : {"aem", "csv", "npz", "json"}, optional
         Overrides the extension.
     t0 : str, optional
@@ -145,6 +147,17 @@ def read_trajectory(path: str | Path, *, fmt: str | None = None, t0: str | None 
     CaseError
         Any refusal, naming the column / keyword and the row / line.
     """
+    suffix = Path(path).suffix.lower()
+    if fmt is None and suffix in (".acm", ".bc"):  # written from a case (solve -o): read, never written here
+        if not Path(path).is_file():
+            raise CaseError(f"{path}: no such file")
+        if suffix == ".acm":
+            from .adm import read_acm
+
+            return read_acm(path)
+        from .ck import read_ck
+
+        return read_ck(path)
     f = format_of(path, fmt)
     if not Path(path).is_file():
         raise CaseError(f"{path}: no such file")
