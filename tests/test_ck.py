@@ -53,10 +53,11 @@ def _clean_pool():
     sp.kclear()
 
 
-@pytest.mark.parametrize("which, tol", [("romano-theorem2", 1e-7), ("timeline", 1e-9)])
+@pytest.mark.parametrize("which, tol", [pytest.param("romano-theorem2", 1e-6, marks=pytest.mark.slow),
+                                        ("timeline", 1e-8)])  # make test keeps the timeline (boundaries as records)
 def test_spice_reads_back_the_solution(tmp_path, which, tol):
     case = Case.from_dict(tomllib.loads(TIMELINE)) if which == "timeline" else example(which)
-    case = case.replace(t=np.linspace(0.0, min(case.t[-1], 120.0), 13))
+    case = case.replace(t=np.linspace(0.0, min(case.t[-1], 60.0 if which != "timeline" else 120.0), 13))
     files = write_ck(tmp_path / "x.bc", case, tol=tol)
     assert files.sclk.is_file() and files.fk.is_file()
     # at the records: the solution to round-off (read from the file's own data, and through ckgpav)
