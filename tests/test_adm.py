@@ -10,19 +10,17 @@ from __future__ import annotations
 import os
 import shutil
 import tomllib
-from pathlib import Path
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
+from _orekit import DATA  # noqa: E402
 from rigidspin import CaseError, example, solve, solve_dispersion
 from rigidspin.case import Case
 from rigidspin.cli import main
 from rigidspin.formats.adm import acm_text, read_acm, read_apm, write_acm, write_apm
 from rigidspin.rotations import rotation_angle_between
-
-DATA = Path(os.environ.get("OREKIT_DATA", Path(__file__).parents[1].parent / "shared" / "orekit-data"))
 
 
 @pytest.fixture(scope="module")

@@ -1,7 +1,7 @@
 """Optional: Orekit's own AEM parser reads rigidspin's AEM back with the same attitudes (1e-15 rad).
 
 Skipped unless orekit-jpype (PyPI) and a Java runtime are installed; uses the leap-second table in
-/work/shared/orekit-data (or $OREKIT_DATA). Orekit's rotation of an A2B attitude with A = EME2000,
+tests/data/orekit-data (or $OREKIT_DATA). Orekit's rotation of an A2B attitude with A = EME2000,
 B = SC_BODY_1 is the frame transform N -> B, i.e. R_BN = R_NB^T; its rotation rate is omega in body
 components (rad/s).
 """
@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import os
 import shutil
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -20,8 +19,9 @@ from rigidspin.formats import write_trajectory
 from rigidspin.rotations import rotation_angle_between
 
 orekit = pytest.importorskip("orekit_jpype")
-DATA = Path(os.environ.get("OREKIT_DATA", Path(__file__).parents[1].parent / "shared" / "orekit-data"))
-if not Path("/work/shared/orekit-data").is_dir() and not DATA.is_dir():
+from _orekit import DATA  # noqa: E402
+
+if not DATA.is_dir():
     pytest.skip("no Orekit data folder (tai-utc.dat)", allow_module_level=True)
 if shutil.which("java") is None and not os.environ.get("JAVA_HOME"):
     pytest.skip("no Java runtime", allow_module_level=True)
@@ -33,7 +33,7 @@ def jvm():
     from java.io import File
     from org.orekit.data import DataContext, DirectoryCrawler
 
-    folder = DATA if DATA.is_dir() else Path("/work/shared/orekit-data")
+    folder = DATA
     DataContext.getDefault().getDataProvidersManager().addProvider(DirectoryCrawler(File(str(folder))))
 
 

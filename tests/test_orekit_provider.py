@@ -19,7 +19,8 @@ from rigidspin.formats import read_aem
 from rigidspin.rotations import rotation_angle_between
 
 orekit_jpype = pytest.importorskip("orekit_jpype")
-DATA = Path(os.environ.get("OREKIT_DATA", Path(__file__).parents[1].parent / "shared" / "orekit-data"))
+from _orekit import DATA  # noqa: E402
+
 if not DATA.is_dir():
     pytest.skip("no Orekit data folder (tai-utc.dat)", allow_module_level=True)
 if shutil.which("java") is None and not os.environ.get("JAVA_HOME"):

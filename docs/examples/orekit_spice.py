@@ -9,8 +9,8 @@
 # by the outside tool.
 #
 # Needs the optional extras: `pip install 'rigidspin[orekit,spice]'`, a Java runtime for Orekit (Debian:
-# `default-jre-headless`) and Orekit's data folder (here only its leap-second table, `tai-utc.dat`; set
-# `OREKIT_DATA`). A part whose extra is missing is skipped with a note.
+# `default-jre-headless`) and Orekit's data folder (here only its leap-second table, `tai-utc.dat`, from
+# the repository's tests/data; set `OREKIT_DATA` to your own). A part whose extra is missing is skipped with a note.
 #
 # Run it: `python docs/examples/orekit_spice.py` (about half a minute).
 """Tutorial: rigidspin as an Orekit attitude provider, a SPICE CK, CCSDS APM / ACM messages."""
@@ -42,7 +42,7 @@ print(f"{case.name}: {ref.solution}, exact parts {ref.exact_parts}, t = 0 .. {ca
 # nothing is extrapolated.
 
 # %%
-data = Path(os.environ.get("OREKIT_DATA", Path(__file__).resolve().parents[2].parent / "shared" / "orekit-data"))
+data = Path(os.environ.get("OREKIT_DATA", Path(__file__).resolve().parents[2] / "tests" / "data" / "orekit-data"))
 try:
     import orekit_jpype
 
