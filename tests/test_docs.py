@@ -105,7 +105,7 @@ def _num(pattern: str, text: str) -> float:
     return float(m.group(1))
 
 
-@pytest.mark.slow  # the tutorials run at every docs build; make test keeps test_tutorial_timelines
+@pytest.mark.slow  # the tutorials run at every docs build; all of them in make sweep
 def test_tutorial_spinup(tmp_path) -> None:
     out = _run_tutorial("spinup_galileo", tmp_path)
     # 3.15 rpm spun up by M3 = 13.5 N m for 222 s: 3.15 + 13.5 * 222 / 4183 * 60 / (2 pi) = 9.99 rpm
@@ -119,7 +119,7 @@ def test_tutorial_spinup(tmp_path) -> None:
     assert {p.name for p in tmp_path.glob("*.png")} == {"galileo_spin_nutation.png", "galileo_delta_v.png"}
 
 
-@pytest.mark.slow  # the tutorials run at every docs build; make test keeps test_tutorial_timelines
+@pytest.mark.slow  # the tutorials run at every docs build; all of them in make sweep
 def test_tutorial_validate_integrator(tmp_path) -> None:
     out = _run_tutorial("validate_integrator", tmp_path)
     orders = dict(re.findall(r"RS-THM2-OBLATE-ALONG\s+(RK4|Lie splitting)\s+attitude order\s+([\d.]+)", out))
@@ -128,7 +128,7 @@ def test_tutorial_validate_integrator(tmp_path) -> None:
     assert (tmp_path / "convergence.png").stat().st_size > 0
 
 
-@pytest.mark.slow  # the tutorials run at every docs build; make test keeps test_tutorial_timelines
+@pytest.mark.slow  # the tutorials run at every docs build; all of them in make sweep
 def test_tutorial_monte_carlo(tmp_path) -> None:
     out = _run_tutorial("monte_carlo", tmp_path)
     assert "200 solved" in out
@@ -138,6 +138,7 @@ def test_tutorial_monte_carlo(tmp_path) -> None:
     assert (tmp_path / "monte_carlo_histograms.png").stat().st_size > 0
 
 
+@pytest.mark.slow  # the tutorials run at every docs build; timelines have tests/test_timeline.py in make test
 def test_tutorial_timelines(tmp_path) -> None:
     out = _run_tutorial("timelines", tmp_path)
     assert "segment 2 coast    t =   222 ..   322 s: euler_poinsot.jacobi" in out

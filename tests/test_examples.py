@@ -17,7 +17,8 @@ ROMANO = {
 }
 
 
-@pytest.mark.parametrize("name", sorted(ROMANO))
+@pytest.mark.parametrize("name", [pytest.param(n, marks=pytest.mark.slow) if n == "romano-theorem2" else n
+                                  for n in sorted(ROMANO)])  # Theorem 2 (the slowest) in make sweep
 def test_romano_examples_exact(name):
     case = rigidspin.example(name)
     tr = rigidspin.solve(case)  # the case files ask for method = "exact"

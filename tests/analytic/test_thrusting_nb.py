@@ -126,6 +126,7 @@ def test_without_force_and_shared_inputs():
     _assert_equal_rows(a, b, np.full(len(I), 150.0), np.array([7.66, -6.43, 10.0]), 2000.0)
 
 
+@pytest.mark.slow  # make test keeps test_sweep_equals_numpy_path (compiled against the numpy reference)
 def test_taylor_rows_fall_back_and_match():
     rng = np.random.default_rng(11)
     T, I, M, w0 = _taylor_rows(rng, 40)
@@ -407,6 +408,7 @@ def test_chirp_routing_equals_numpy():
     assert seen >= {(0, 0), (1, 0), (1, 1), (1, 2), (2, 0)}
 
 
+@pytest.mark.slow  # make test keeps test_n_integral_and_chirp_int_j0_branches
 def test_chirp_int_j0_pair_shares_loops_to_the_same_values():
     """Eq. 84's two chirp integrals (mu, rho) and (kappa, -rho) evaluated together equal chirp_int_j0_array."""
     rng = np.random.default_rng(6)
