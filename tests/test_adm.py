@@ -1,8 +1,9 @@
 """CCSDS APM and ACM export: read back by rigidspin, and parsed by Orekit's own APM / ACM parsers (optional).
 
 The covariance block of a dispersion is checked against the variances computed here from the samples
-(scipy's rotation vectors of R_nominal^T R_sample). ccsds-ndm (3.1) does not read ADM v2 KVN (its tokenizer
-knows no *_START block markers), so Orekit is the outside reader.
+(scipy's rotation vectors of R_nominal^T R_sample). The independent Python reader is ccsds-ndm-py (a Rust NDM
+parser, in the test extra); the pure-Python ccsds-ndm (3.1) reads no ADM v2 KVN (its tokenizer knows no
+*_START block markers) and would be skipped.
 """
 
 from __future__ import annotations
@@ -163,3 +164,47 @@ def test_bad_inputs(tmp_path):
     res = solve_dispersion(timeline.replace(t=timeline.t[-1:]), {"omega0": {"sigma": [1e-3, 1e-3, 1e-3]}}, 4, 1)
     with pytest.raises(CaseError, match="must be solved on the case's output times"):
         write_acm(tmp_path / "z.acm", solve(timeline), timeline, dispersion=res)
+
+
+@pytest.fixture(scope="module")
+def ndm():
+    """ccsds-ndm-py (a Rust CCSDS NDM parser; module ``ccsds_ndm``): the independent Python reader."""
+    m = pytest.importorskip("ccsds_ndm")
+    if not hasattr(m, "Acm"):
+        pytest.skip("ccsds_ndm here is another package (ccsds-ndm), which reads no ADM v2 KVN")
+    return m
+
+
+def test_an_independent_reader_parses_apm_acm_aem(tmp_path, ndm):
+    from rigidspin.formats import write_trajectory
+
+    case = example("galileo-timeline")
+    tr = solve(case)
+    apm = ndm.from_file(str(write_apm(tmp_path / "g.apm", tr, case))).segment.data
+    q = apm.quaternion_state[0]
+    want_q = rigidspin_quaternion(tr)[-1]
+    assert [q.q1, q.q2, q.q3, q.qc] == pytest.approx(want_q, abs=1e-15)
+    av = apm.angular_velocity[0] if isinstance(apm.angular_velocity, list) else apm.angular_velocity
+    assert np.radians([av.angvel_x, av.angvel_y, av.angvel_z]) == pytest.approx(tr.omega[-1], rel=1e-14)
+    acm = ndm.from_file(str(write_acm(tmp_path / "g.acm", tr, case))).segment.data
+    lines = np.array([row for block in acm.att for row in block.att_lines])
+    assert len(acm.att) == len(case.segments) and np.array_equal(lines[:, 0], tr.t)
+    assert np.abs(lines[:, 1:5] - rigidspin_quaternion(tr)).max() <= 1e-15
+    assert np.abs(np.radians(lines[:, 5:]) - tr.omega).max() <= 1e-14 * np.abs(tr.omega).max()
+    assert len(acm.man) == sum(sg.torque_body is not None for sg in case.segments)
+    aem = ndm.from_file(str(write_trajectory(tmp_path / "g.aem", tr)))
+    assert len(aem.segments) == 1
+    # the dispersion's covariance lines
+    short = example("galileo-spinup").replace(t=np.linspace(0.0, 60.0, 7))
+    res = solve_dispersion(short, {"omega0": {"sigma": [1e-3, 1e-3, 1e-3]}}, 20, 5)
+    nominal = solve(short)
+    cov = np.array(ndm.from_file(str(write_acm(tmp_path / "d.acm", nominal, short, dispersion=res)))
+                   .segment.data.cov[0].cov_lines)
+    assert np.array_equal(cov[:, 0], short.t)
+    assert np.radians(np.radians(cov[:, 1:])) == pytest.approx(read_acm(tmp_path / "d.acm").meta["cov"], rel=1e-15)
+
+
+def rigidspin_quaternion(tr):
+    from rigidspin.rotations import continuous_quaternions
+
+    return continuous_quaternions(tr.R_NB)

@@ -73,7 +73,7 @@ def test_aem_layout(exact):
     assert keys["CCSDS_AEM_VERS"] == "2.0"
     assert keys["ATTITUDE_TYPE"] == "QUATERNION/ANGVEL"
     assert keys["REF_FRAME_A"] == "EME2000" and keys["REF_FRAME_B"] == "SC_BODY_1"
-    assert keys["ATTITUDE_DIR"] == "A2B" and keys["ANGVEL_FRAME"] == "SC_BODY_1"
+    assert "ATTITUDE_DIR" not in keys and keys["ANGVEL_FRAME"] == "SC_BODY_1"  # ADM v2: always A to B
     data = text.split("DATA_START\n")[1].split("DATA_STOP")[0].splitlines()
     first = data[1].split()
     assert first[0] == "2000-01-01T12:00:00.2"

@@ -164,7 +164,8 @@ def _cov_block(nominal, batch) -> tuple[list[str], float]:
              f"COMMENT {K} samples: variances about their mean of the attitude error (rotation vector of "
              f"R_nominal^T R_sample, body axes, deg**2) and of the rate error ((deg/s)**2); cross-correlations are "
              f"not carried (the largest is {off:.3f})",
-             "COV_ID = COV_1", "COV_BASIS = SIMULATED", "COV_REF_FRAME = SC_BODY_1", "COV_TYPE = ANGLE_ANGVEL"]
+             # (COV_ID is optional; ccsds-ndm-py refuses it)
+             "COV_BASIS = SIMULATED", "COV_REF_FRAME = SC_BODY_1", "COV_TYPE = ANGLE_ANGVEL"]
     lines += [" ".join([f"{t:.17g}", *map(_f, v)]) for t, v in zip(nominal.t, var, strict=True)]
     return lines + ["COV_STOP"], float(off)
 
@@ -223,7 +224,8 @@ def acm_text(traj, case, *, epoch: str = EPOCH, dispersion=None) -> str:
         lines += ["MAN_START", f"COMMENT {p['name']}: {what}", f"MAN_ID = MAN_{j + 1}",
                   "MAN_PURPOSE = SPIN_RATE_ADJUST" if p["body"] is None or abs(p["body"][2]) > 0 else
                   "MAN_PURPOSE = ATT_ADJUST",
-                  f"MAN_BEGIN_TIME = {p['start']:.17g} [s]", f"MAN_DURATION = {p['duration']:.17g} [s]",
+                  # (units are optional; without them ccsds-ndm-py reads the relative times too)
+                  f"MAN_BEGIN_TIME = {p['start']:.17g}", f"MAN_DURATION = {p['duration']:.17g}",
                   "ACTUATOR_USED = TORQUE"]
         if iw >= 0 and abs(t[iw] - end) <= 1e-9 * max(1.0, end):
             lines.append(f"TARGET_SPINRATE = {_f(w[iw, 2])} [deg/s]")

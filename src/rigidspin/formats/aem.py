@@ -11,8 +11,7 @@ Written against the standard (no CCSDS library at run time). What
     META_START
     OBJECT_NAME = <reference id>     OBJECT_ID = <reference id>
     REF_FRAME_A = EME2000            (the inertial frame N)
-    REF_FRAME_B = SC_BODY_1          (the body frame B)
-    ATTITUDE_DIR = A2B
+    REF_FRAME_B = SC_BODY_1          (the body frame B; v2 rotates A to B, no ATTITUDE_DIR)
     TIME_SYSTEM = TAI
     START_TIME, STOP_TIME
     ATTITUDE_TYPE = QUATERNION/ANGVEL
@@ -158,8 +157,7 @@ def aem_text(t, R_NB, omega, meta: dict[str, Any] | None = None, *, object_name:
         f"OBJECT_NAME = {name}",
         f"OBJECT_ID = {name}",
         "REF_FRAME_A = EME2000",
-        "REF_FRAME_B = SC_BODY_1",
-        "ATTITUDE_DIR = A2B",
+        "REF_FRAME_B = SC_BODY_1",  # (ADM v2 has no ATTITUDE_DIR: the rotation is always from A to B)
         "TIME_SYSTEM = TAI",
         f"START_TIME = {ep[0]}",
         f"STOP_TIME = {ep[-1]}",
