@@ -8,15 +8,13 @@ parser, in the test extra); the pure-Python ccsds-ndm (3.1) reads no ADM v2 KVN 
 
 from __future__ import annotations
 
-import os
-import shutil
 import tomllib
 
 import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from _orekit import DATA  # noqa: E402
+import _orekit  # noqa: E402
 from rigidspin import CaseError, example, solve, solve_dispersion
 from rigidspin.case import Case
 from rigidspin.cli import main
@@ -26,18 +24,7 @@ from rigidspin.rotations import rotation_angle_between
 
 @pytest.fixture(scope="module")
 def orekit():
-    pytest.importorskip("orekit_jpype")
-    if not DATA.is_dir() or (shutil.which("java") is None and not os.environ.get("JAVA_HOME")):
-        pytest.skip("no Java runtime or Orekit data folder")
-    import jpype
-    import orekit_jpype
-
-    if not jpype.isJVMStarted():
-        orekit_jpype.initVM()
-    from java.io import File
-    from org.orekit.data import DataContext, DirectoryCrawler
-
-    DataContext.getDefault().getDataProvidersManager().addProvider(DirectoryCrawler(File(str(DATA))))
+    _orekit.require()
     from org.orekit.files.ccsds.ndm import ParserBuilder
 
     return ParserBuilder()

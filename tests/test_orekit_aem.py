@@ -8,33 +8,20 @@ components (rad/s).
 
 from __future__ import annotations
 
-import os
-import shutil
-
 import numpy as np
 import pytest
 
+import _orekit  # noqa: E402
 from rigidspin import reference
 from rigidspin.formats import write_trajectory
 from rigidspin.rotations import rotation_angle_between
 
-orekit = pytest.importorskip("orekit_jpype")
-from _orekit import DATA  # noqa: E402
-
-if not DATA.is_dir():
-    pytest.skip("no Orekit data folder (tai-utc.dat)", allow_module_level=True)
-if shutil.which("java") is None and not os.environ.get("JAVA_HOME"):
-    pytest.skip("no Java runtime", allow_module_level=True)
+_orekit.require(module=True)
 
 
 @pytest.fixture(scope="module")
 def jvm():
-    orekit.initVM()
-    from java.io import File
-    from org.orekit.data import DataContext, DirectoryCrawler
-
-    folder = DATA
-    DataContext.getDefault().getDataProvidersManager().addProvider(DirectoryCrawler(File(str(folder))))
+    _orekit.require()
 
 
 @pytest.mark.parametrize("pid", ["RS-SPHERE-OBLIQUE", "RS-THM3-PROLATE", "RS-THM5-OBLATE-LONG"])

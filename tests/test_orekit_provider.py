@@ -7,36 +7,22 @@ AEM Orekit writes from the propagated SpacecraftStates is read back by rigidspin
 
 from __future__ import annotations
 
-import os
-import shutil
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+import _orekit  # noqa: E402
 from rigidspin import CaseError, example, solve
 from rigidspin.formats import read_aem
 from rigidspin.rotations import rotation_angle_between
 
-orekit_jpype = pytest.importorskip("orekit_jpype")
-from _orekit import DATA  # noqa: E402
-
-if not DATA.is_dir():
-    pytest.skip("no Orekit data folder (tai-utc.dat)", allow_module_level=True)
-if shutil.which("java") is None and not os.environ.get("JAVA_HOME"):
-    pytest.skip("no Java runtime", allow_module_level=True)
+_orekit.require(module=True)
 
 
 @pytest.fixture(scope="module")
 def jvm():
-    import jpype
-
-    if not jpype.isJVMStarted():
-        orekit_jpype.initVM()
-    from java.io import File
-    from org.orekit.data import DataContext, DirectoryCrawler
-
-    DataContext.getDefault().getDataProvidersManager().addProvider(DirectoryCrawler(File(str(DATA))))
+    _orekit.require()
 
 
 def _epoch():
