@@ -108,7 +108,7 @@ def register(subparsers) -> None:
         "score", help="score a trajectory file against an exact reference",
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog=SCORE_FORMATS)
-    s.add_argument("result", help="RESULT.csv, .npz, .aem or rigidspin .json")
+    s.add_argument("result", help="RESULT.csv, .npz, .aem, rigidspin .json, a CCSDS .acm or a rigidspin SPICE .bc")
     s.add_argument("--reference", metavar="ID", help="suite id (rigidspin reference list)")
     s.add_argument("--case", metavar="CASE.toml", help="a case an exact solution applies to")
     s.add_argument("--plot", metavar="FILE.png", help="draw the errors against time on log axes")
