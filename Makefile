@@ -37,6 +37,7 @@ bench: $(STAMP_TEST)
 	PYTHONPATH=src $(PY) benchmarks/bench_batch.py > benchmarks/batch_results.txt  # vectorised and compiled batch kernels
 	-$(PY) -m pip install --quiet -e ".[orekit]"  # Orekit's TorqueFree as an outside peer (needs a JRE): optional
 	-PYTHONPATH=src $(PY) benchmarks/bench_orekit_torquefree.py  # writes benchmarks/orekit_results.txt
+	-PYTHONPATH=src $(PY) benchmarks/bench_orekit_provider.py  # rigidspin inside Orekit: orekit_provider_results.txt
 
 lint: $(STAMP_TEST)
 	$(PY) -m pip install --quiet ruff

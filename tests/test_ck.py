@@ -135,3 +135,14 @@ def test_cli_writes_the_three_kernels(tmp_path, capsys):
     assert read_ck(tmp_path / "c.bc").t[-1] == 120.0
     assert main(["solve", str(src), "-o", str(tmp_path / "c.json"), "--ck-tol", "1e-7"]) == 2
     assert "--ck-tol: applies to -o FILE.bc" in capsys.readouterr().err
+    # your own spacecraft id and frame name
+    assert main(["solve", str(src), "-o", str(tmp_path / "d.bc"), "--ck-tol", "1e-7", "--ck-spacecraft", "-77",
+                 "--ck-frame", "MY_BODY"]) == 0
+    assert "FRAME_MY_BODY" in (tmp_path / "d.tf").read_text()
+    assert "SCLK_DATA_TYPE_77" in (tmp_path / "d.tsc").read_text()
+    sp.furnsh(str(tmp_path / "d.tsc"))
+    sp.furnsh(str(tmp_path / "d.tf"))
+    sp.furnsh(str(tmp_path / "d.bc"))
+    assert np.array(sp.pxform("J2000", "MY_BODY", sp.sct2e(-77, 30.0 * TICKS_PER_SECOND))).shape == (3, 3)
+    assert main(["solve", str(src), "-o", str(tmp_path / "e.bc"), "--ck-frame", "my body"]) == 2
+    assert "--ck-frame: a SPICE frame name" in capsys.readouterr().err

@@ -111,14 +111,16 @@ def _cmd_solve(a: argparse.Namespace) -> int:
     fmt = _output_format(a.format, a.output)
     if fmt in _FILE_ONLY and not a.output:
         raise CaseError(f"--format {fmt}: needs -o FILE (it is written to a file)")
-    if a.ck_tol is not None and fmt != "ck":
-        raise CaseError("--ck-tol: applies to -o FILE.bc (a SPICE CK) only")
+    for opt, val in (("--ck-tol", a.ck_tol), ("--ck-spacecraft", a.ck_spacecraft), ("--ck-frame", a.ck_frame)):
+        if val is not None and fmt != "ck":
+            raise CaseError(f"{opt}: applies to -o FILE.bc (a SPICE CK) only")
     traj = solve(case, a.method, verify=a.verify)
     if fmt == "ck":
         from .formats.ck import write_ck
 
         files = write_ck(a.output, case, tol=1e-8 if a.ck_tol is None else a.ck_tol, method=a.method,
-                         epoch=a.epoch or EPOCH)
+                         epoch=a.epoch or EPOCH, spacecraft=-999 if a.ck_spacecraft is None else a.ck_spacecraft,
+                         frame=a.ck_frame or "RIGIDSPIN_BODY")
         e = files.interpolation_error
         print(f"wrote {files.ck} ({files.records} records; between them within {e['attitude']:.1e} rad, "
               f"{e['omega']:.1e} rad/s of the solution), {files.sclk.name} (SCLK {files.spacecraft}), "
@@ -266,6 +268,10 @@ def _parser() -> argparse.ArgumentParser:
     s.add_argument("--ck-tol", type=float, default=None, metavar="RAD",
                    help="-o .bc: largest attitude error of SPICE's interpolation between the CK's records "
                         "(default 1e-8 rad); the records are placed so that it holds")
+    s.add_argument("--ck-spacecraft", type=int, default=None, metavar="ID",
+                   help="-o .bc: NAIF id of the spacecraft (negative, default -999; the CK instrument is 1000 x ID)")
+    s.add_argument("--ck-frame", default=None, metavar="NAME",
+                   help="-o .bc: name of the body frame in the frame kernel (default RIGIDSPIN_BODY)")
     s.add_argument("--epoch", default=None, metavar="ISO",
                    help=f"-o .aem/.bc/.apm/.acm: the TAI calendar instant of t = 0 (default {EPOCH})")
     s.add_argument("-o", "--output", help="write to this file instead of stdout")

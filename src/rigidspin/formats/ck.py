@@ -49,6 +49,7 @@ from __future__ import annotations
 
 import datetime as _dt
 import math
+import re
 from dataclasses import dataclass
 from decimal import Decimal
 from pathlib import Path
@@ -289,7 +290,10 @@ def write_ck(path: str | Path, source: Any, *, tol: float = 1e-8, epoch: str = E
     if not (isinstance(tol, (int, float)) and math.isfinite(tol) and tol > 0):
         raise CaseError(f"--ck-tol: must be a finite number > 0 (rad), got {tol!r}")
     if not (isinstance(spacecraft, int) and spacecraft < 0 and spacecraft > -2_000_000):
-        raise CaseError(f"spacecraft: a NAIF spacecraft id must be a negative integer > -2000000, got {spacecraft!r}")
+        raise CaseError(f"--ck-spacecraft: a NAIF spacecraft id must be a negative integer > -2000000, got "
+                        f"{spacecraft!r}")
+    if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]{0,31}", str(frame)):
+        raise CaseError(f"--ck-frame: a SPICE frame name is a letter then up to 31 letters, digits or _, got {frame!r}")
     eph = source if isinstance(source, Ephemeris) else Ephemeris(source, method) if isinstance(source, Case) else None
     if eph is None:
         raise CaseError("-o .bc: a CK is written from a case (it samples the solution where SPICE's interpolation "
@@ -440,8 +444,6 @@ def ck_attitude(path: str | Path, t, *, instrument: int | None = None, base_fram
 
 
 def _instrument(comments: list[str]) -> int:
-    import re
-
     for c in comments:
         m = re.search(r"instrument (-?\d+)", c)
         if m:
