@@ -6,9 +6,9 @@ sampling): a case's motion at times nobody listed in advance. :func:`ephemeris` 
 whole horizon, is then pinned: an evaluation at one time uses the same published solution as the solve of the
 case), and for a timeline the state at each segment boundary. :meth:`Ephemeris.at` then evaluates that
 solution at any times in ``[0, span]``: a closed form directly at those times; a phase whose chosen method
-is integration is integrated from its start at DOP853 rtol :data:`NUMERICAL_RTOL` (tighter than the solve
-may have: a step sequence depends on the times asked, and evaluations at different times must agree far
-below the adapters' tolerances).
+is integration is integrated once over the whole phase at DOP853 rtol :data:`NUMERICAL_RTOL` (tighter than
+the solve may have) and evaluated from DOP853's dense output, so that it is one function of time (a run to
+each asked time would end its last step there) that agrees with the solve within the solve's own error.
 
 The span is the case's last output time: ``auto`` chose and assessed its
 solution for that horizon, so a time past it (or before 0) is refused, never extrapolated.
@@ -99,11 +99,10 @@ class Ephemeris:
             self._phases = [_Phase(0.0, self.span, pinned, tr.method, tr.solution)]
         else:
             self._phases = self._timeline_phases(case, tr)
-        # an integrated phase is integrated again from its start at each evaluation: tightly, so that
-        # evaluations at different times agree (a step sequence depends on the times asked) far below any
-        # interpolation tolerance of the adapters
-        self._phases = [replace(p, case=p.case.replace(rtol=min(p.case.rtol, NUMERICAL_RTOL * 100)))
-                        if p.method == "numerical" else p for p in self._phases]
+        # an integrated phase is integrated once, over the whole phase, at NUMERICAL_RTOL, and evaluated from
+        # DOP853's dense output: one function of time (a run to each asked time would end its last step
+        # there, and the solve's own tolerance tightening depends on the times asked)
+        self._dense = {k: _dense_run(p) for k, p in enumerate(self._phases) if p.method == "numerical"}
 
     @staticmethod
     def _timeline_phases(case: Case, tr: Trajectory) -> list[_Phase]:
@@ -163,12 +162,35 @@ class Ephemeris:
             sel = np.flatnonzero(k_of == k)
             local = np.clip(t[sel] - p.start, 0.0, p.end - p.start)
             order = np.argsort(local, kind="stable")
-            tr = _solve_phase(p.case.replace(t=local[order]), p.method, angles=False)
             idx = sel[order]
-            R[idx], w[idx] = tr.R_NB, tr.omega
+            if k in self._dense:
+                R[idx], w[idx] = _from_dense(self._dense[k], p.case, local[order])
+            else:
+                tr = _solve_phase(p.case.replace(t=local[order]), p.method, angles=False)
+                R[idx], w[idx] = tr.R_NB, tr.omega
             M = _torque(p.case.torque_body, p.case.torque_rotating, local[order])
-            wd[idx] = (M - np.cross(tr.omega, tr.omega * I)) / I
+            wd[idx] = (M - np.cross(w[idx], w[idx] * I)) / I
         return State(t, R, w, wd)
+
+
+def _dense_run(p: _Phase):
+    """DOP853's dense output of an integrated phase, over the whole phase at :data:`NUMERICAL_RTOL`."""
+    from .numerical import propagate
+
+    c = p.case
+    return propagate(np.array([p.end - p.start]), c.inertia, c.omega0, torque=c.torque_body,
+                     torque_rotating=c.torque_rotating, R0=c.R0, force=c.force_body, mass=c.mass, v0=c.v0,
+                     rtol=NUMERICAL_RTOL, dense=True).dense
+
+
+def _from_dense(sol, case: Case, t: NDArray) -> tuple[NDArray, NDArray]:
+    from .rotations import dcm_from_quaternion
+
+    if sol is None:  # a phase of zero duration: its start state
+        return np.broadcast_to(case.R0, (t.size, 3, 3)).copy(), np.broadcast_to(case.omega0, (t.size, 3)).copy()
+    y = np.asarray(sol(t)).reshape(-1, t.size).T
+    q = y[:, 3:7] / np.linalg.norm(y[:, 3:7], axis=1, keepdims=True)
+    return dcm_from_quaternion(q), y[:, 0:3]
 
 
 def ephemeris(case: Case, method: str | None = None) -> Ephemeris:

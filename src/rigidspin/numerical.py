@@ -26,7 +26,7 @@ of the case files, ``M_B(t) = m [cos(rate t + phase), sin(rate t + phase), 0]``
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -54,7 +54,9 @@ class Propagation(NamedTuple):
     """Output of :func:`propagate`, arrays time-first.
 
     ``R_NB`` maps body to inertial components. ``velocity`` is ``None`` without
-    a force; ``euler312`` is set only by the ``"small-angle"`` model.
+    a force; ``euler312`` is set only by the ``"small-angle"`` model. ``dense``:
+    with ``propagate(dense=True)``, scipy's ``OdeSolution`` of the run (the state
+    ``[omega, q (scalar last, not normalised) or angles, v]`` at any time of it).
     """
 
     t: NDArray[np.float64]
@@ -64,6 +66,7 @@ class Propagation(NamedTuple):
     velocity: NDArray[np.float64] | None
     euler312: NDArray[np.float64] | None
     nfev: int
+    dense: Any = None
 
 
 def _quat_mul_vec(q: NDArray, w: NDArray) -> NDArray:
@@ -116,6 +119,7 @@ def propagate(
     rtol: float = DEFAULT_RTOL,
     atol_scale: float = 1e-3,
     max_revolutions: float = MAX_REVOLUTIONS,
+    dense: bool = False,
 ) -> Propagation:
     """Integrate the rigid-body equations from ``t = 0`` to ``max(t)``.
 
@@ -146,6 +150,8 @@ def propagate(
         this many times: ``|omega| <= (|I omega0| + max|M| T) / min(I)``
         (angular momentum grows at most by ``|M| T``), revolutions
         ``|omega| T / 2 pi``. The cost of integration grows with them.
+    dense : bool
+        Also return the run's dense output (``Propagation.dense``), to evaluate it at any time of the run.
 
     Returns
     -------
@@ -262,7 +268,7 @@ def propagate(
         from scipy.integrate import solve_ivp  # here: it is 0.13 s of `import rigidspin` otherwise
 
         sol = solve_ivp(
-            rhs, (0.0, T), y0, method="DOP853", t_eval=t_unique, rtol=rtol, atol=atol
+            rhs, (0.0, T), y0, method="DOP853", t_eval=t_unique, rtol=rtol, atol=atol, dense_output=dense
         )
         if not sol.success:  # pragma: no cover - DOP853 on smooth RHS
             raise RuntimeError(f"integration failed: {sol.message}")
@@ -283,5 +289,5 @@ def propagate(
         quat = Y[:, 3:7] / np.linalg.norm(Y[:, 3:7], axis=1, keepdims=True)
         R_NB = dcm_from_quaternion(quat)
         vel = Y[:, 7:10] if has_force else None
-    return Propagation(t, omega, R_NB, quat, vel, euler312, nfev)
+    return Propagation(t, omega, R_NB, quat, vel, euler312, nfev, sol.sol if dense and T > 0 else None)
 
