@@ -13,7 +13,7 @@ through JPype (Orekit calling the Python provider, as a propagator does):
 * ``propagate``: a ``KeplerianPropagator`` with the provider, ``propagate`` to 200 dates in turn, per date
   (the orbit's own cost included; Orekit asks the attitude there).
 
-Best of 3 runs; both engines as ``auto`` chooses them in a fresh process (a one-off use: numpy).
+Best of 3 runs, each engine in a fresh process: ``auto`` (a one-off use: numpy) and ``numba`` pinned.
 """
 
 from __future__ import annotations
@@ -36,11 +36,34 @@ N = 200
 
 
 def main() -> int:
+    """Both engines, each in a fresh process (auto as a one-off use chooses it: numpy; and numba pinned)."""
+    import subprocess
+
     try:
-        import orekit_jpype
+        import orekit_jpype  # noqa: F401
     except ImportError:
         print("orekit-jpype is not installed: skipped")
         return 0
+    text = []
+    for engine in ("auto", "numba"):
+        env = {k: v for k, v in os.environ.items() if k != "RIGIDSPIN_ENGINE"}
+        if engine != "auto":
+            env["RIGIDSPIN_ENGINE"] = engine
+        r = subprocess.run([sys.executable, __file__, "--one"], env=env, capture_output=True, text=True, timeout=900)
+        if r.returncode:
+            print(r.stderr[-2000:])
+            return r.returncode
+        print(r.stdout, end="")
+        text.append(r.stdout)
+    out = ROOT / "benchmarks" / "orekit_provider_results.txt"
+    out.write_text("".join(text), encoding="utf-8")
+    print(f"wrote {out}")
+    return 0
+
+
+def one() -> int:
+    import orekit_jpype
+
     orekit_jpype.initVM()
     from java.io import File
     from org.orekit.data import DataContext, DirectoryCrawler
@@ -93,12 +116,9 @@ def main() -> int:
                 best[k] = min(best[k], v)
         lines.append(f"{name:22s} {p.core.ephemeris.solution[:40]:40s} {best['build']:8.1f} {best['uncached']:9.3f} "
                      f"{best['cached']:8.4f} {best['prefetch']:9.3f} {best['propagate']:10.3f}")
-        print(lines[-1], flush=True)
-    out = ROOT / "benchmarks" / "orekit_provider_results.txt"
-    out.write_text("\n".join(lines) + "\n", encoding="utf-8")
-    print(f"wrote {out}")
+    print("\n".join(lines))
     return 0
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    raise SystemExit(one() if "--one" in sys.argv else main())
