@@ -254,6 +254,56 @@ def horizon() -> None:
         f"{row[2] * 1e3:.0f} ms | not run | not run | |")
 
 
+def _revolutions(tr) -> float:
+    """Turns of the body over a result: the integral of |omega| (trapezoid over its output times) / 2 pi."""
+    w = np.linalg.norm(tr.omega, axis=1)
+    return float(np.sum((w[1:] + w[:-1]) / 2 * np.diff(tr.t))) / (2 * np.pi)
+
+
+def _hundred_revolutions(case, n: int = 1000):
+    """The case over 100 revolutions (within 1 %), ``n`` output times: the horizon by bisection (the turns grow
+    with it, faster than linearly under a spin-up torque)."""
+    w0 = float(np.linalg.norm(case.omega0)) or 1.0
+    lo, hi = 0.0, 100 * 2 * np.pi / w0
+    while _revolutions(rigidspin.solve(case.replace(t=np.linspace(0.0, hi, n)), "exact")) < 100:
+        lo, hi = hi, 2 * hi
+    for _ in range(40):
+        mid = (lo + hi) / 2
+        r = _revolutions(rigidspin.solve(case.replace(t=np.linspace(0.0, mid, n)), "exact"))
+        if abs(r - 100) < 1:
+            return case.replace(t=np.linspace(0.0, mid, n))
+        lo, hi = (mid, hi) if r < 100 else (lo, mid)
+    return case.replace(t=np.linspace(0.0, (lo + hi) / 2, n))
+
+
+def exact_table() -> None:
+    """Issue 23's goals for every exact solution: 1,000 times over 100 revolutions against the plain DOP853 at
+    rtol 1e-13 (>= 300x), and each shipped example as it ships against the plain DOP853 at the loosest rtol that
+    meets 1e-10 rad and 1e-12 relative in omega (>= 30x)."""
+    say("\n### Every exact solution: 100 revolutions, and each shipped example as it ships\n")
+    say("| case | solution | output times | revolutions | rigidspin | plain DOP853 (rtol) | its error vs exact | "
+        "ratio |\n|---|---|---|---|---|---|---|---|")
+    rows = [(f"{n} over 100 revolutions", _hundred_revolutions(rigidspin.example(n)), "fixed")
+            for n in ("romano-sphere", "romano-theorem3", "romano-theorem4", "romano-theorem5")]
+    rows += [(f"{n} as shipped", rigidspin.example(n), "tuned")
+             for n in ("romano-sphere", "romano-theorem2", "romano-theorem3", "romano-theorem4", "romano-theorem5",
+                       "tumbling-asteroid", "dzhanibekov-flip")]
+    for label, case, how in rows:
+        tr = rigidspin.solve(case, "exact")
+        w = float(np.max(np.linalg.norm(tr.omega, axis=1)))
+        revs = _revolutions(tr)
+        if how == "fixed":
+            rtol, met = 1e-13, True
+            err = _plain_ivp.errors(_plain_ivp.dop853(case, rtol), tr)
+        else:
+            rtol, err, met = tune_dop853(case, {"attitude": 1e-10, "omega": 1e-12 * w}, tr)
+        t_d = best_time(lambda: _plain_ivp.dop853(case, rtol), repeat=3)
+        t_a = best_time(lambda: rigidspin.solve(case, "exact"))
+        say(f"| {label} | {tr.solution} | {case.t.size} | {revs:.0f} | {t_a * 1e3:.2f} ms | {t_d * 1e3:.1f} ms "
+            f"({rtol:g}{'' if met else ', tightest tried'}) | {err['attitude']:.1e} rad, "
+            f"{err['omega'] / w:.1e} rel | {t_d / t_a:.0f}x |")
+
+
 def timeline() -> None:
     """A 4-segment timeline of exact phases (Romano Theorems 4, 5, 2, 5), 1,000 output times over about 100
     revolutions, against a plain DOP853 of the same timeline, segment by segment (issue 24: >= 100x)."""
@@ -370,6 +420,7 @@ def main() -> None:
         f"numpy (the tested reference) {t_np * 1e3:.2f} ms, {torque_free._engine('auto')} {t_nb * 1e3:.2f} ms; "
         f"DOP853 / numpy-engine solve {ept['DOP853'] / (ept['analytic'] - t_nb + t_np):.0f}x")
     floor(gal, len(g.t))
+    exact_table()
     horizon()
     timeline()
     batch()
