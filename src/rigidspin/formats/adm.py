@@ -101,6 +101,9 @@ def _comments(traj, case, epoch: str) -> list[str]:
             unit = {"omega": "rad/s", "attitude": "rad", "velocity": "m/s"}.get(part, "")
             c.append(f"error of {part}: up to {np.nanmax(b):.3e} {unit} "
                      f"({traj.extra.get('error_bound_kind', {}).get(part, 'bound or estimate')})")
+    if traj.velocity is not None:
+        c.append("the inertial velocity of the result is not in this message (ADM carries attitude): "
+                 "-o .json, .csv or .npz carry every part")
     for p in _phases(case):
         if p["rotating"] is not None:
             m, rate, ph = p["rotating"]
