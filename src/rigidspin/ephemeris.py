@@ -94,37 +94,49 @@ class Ephemeris:
         tr = solve(case, method)
         self.trajectory: Trajectory = tr
         self.span = float(case.t[-1])
-        if case.segments is None:
-            pinned = case.replace(t=np.array([self.span]), method=tr.method)
-            self._phases = [_Phase(0.0, self.span, pinned, tr.method, tr.solution)]
-        else:
-            self._phases = self._timeline_phases(case, tr)
         # an integrated phase is integrated once, over the whole phase, at NUMERICAL_RTOL, and evaluated from
         # DOP853's dense output: one function of time (a run to each asked time would end its last step
         # there, and the solve's own tolerance tightening depends on the times asked)
-        self._dense = {k: _dense_run(p) for k, p in enumerate(self._phases) if p.method == "numerical"}
+        self._dense: dict[int, object] = {}
+        if case.segments is None:
+            pinned = case.replace(t=np.array([self.span]), method=tr.method)
+            self._phases = [_Phase(0.0, self.span, pinned, tr.method, tr.solution)]
+            if tr.method == "numerical":
+                self._dense[0] = _dense_run(self._phases[0])
+        else:
+            self._phases = self._timeline_phases(case, tr)
 
-    @staticmethod
-    def _timeline_phases(case: Case, tr: Trajectory) -> list[_Phase]:
-        from .solve import solve
+    def _timeline_phases(self, case: Case, tr: Trajectory) -> list[_Phase]:
+        """The solved segments with their methods pinned, each from the end state of the one before as this
+        ephemeris evaluates it (so the motion is continuous at every boundary; for closed forms that is the
+        solve's own boundary state, for an integrated segment its dense run's end, which differs from the
+        solve's by the solve's integration error)."""
+        from .solve import _solve_phase
         from .timeline import segment_case
 
-        methods = [r["method"] for r in tr.extra["segments"]]
-        # the segments that start after the last output time are not solved (and may not be asked)
-        n = len(methods)
-        segs = tuple(replace(sg, method=m) for sg, m in zip(case.segments[:n], methods, strict=True))
+        records = tr.extra["segments"]
+        n = len(records)  # the segments that start after the last output time are not solved (nor asked)
         b = case.boundaries
-        pinned = case.replace(segments=segs, t=b[:n])
-        at_starts = solve(pinned)  # the state at each segment's start, by the same segment solves
+        pinned = case.replace(segments=tuple(replace(sg, method=r["method"]) for sg, r in zip(
+            case.segments[:n], records, strict=True)), t=b[:n])
         phases = []
-        v_all = at_starts.velocity
-        for k in range(n):
-            # the first segment from the case's own initial state (a closed form at t = 0 returns it only to
-            # round-off), the others from the end of the segment before, as solve_timeline carries it
-            w0, R0 = (case.omega0, case.R0) if k == 0 else (at_starts.omega[k], at_starts.R_NB[k])
-            v0 = v_all[k] if v_all is not None and k > 0 else case.v0
-            sub = segment_case(pinned, k, w0, R0, v0, np.array([b[k + 1] - b[k]]), methods[k])
-            phases.append(_Phase(float(b[k]), float(b[k + 1]), sub, methods[k], tr.extra["segments"][k]["solution"]))
+        w, R, v = case.omega0, case.R0, case.v0  # (the first segment takes euler312_0 where the case gives it)
+        for k, rec in enumerate(records):
+            d = float(b[k + 1] - b[k])
+            sub = segment_case(pinned, k, w, R, v, np.array([d]), rec["method"])
+            ph = _Phase(float(b[k]), float(b[k + 1]), sub, rec["method"], rec["solution"])
+            phases.append(ph)
+            if rec["method"] == "numerical":
+                self._dense[k] = _dense_run(ph)
+            if k == n - 1:
+                break
+            if k in self._dense:
+                (R,), (w,), vv = _from_dense(self._dense[k], sub, np.array([d]), velocity=True)
+                v = vv[0] if vv is not None else v
+            else:
+                end = _solve_phase(sub, rec["method"], angles=False)
+                w, R = end.omega[-1], end.R_NB[-1]
+                v = end.velocity[-1] if end.velocity is not None else v
         return phases
 
     @property
@@ -183,14 +195,19 @@ def _dense_run(p: _Phase):
                      rtol=NUMERICAL_RTOL, dense=True).dense
 
 
-def _from_dense(sol, case: Case, t: NDArray) -> tuple[NDArray, NDArray]:
+def _from_dense(sol, case: Case, t: NDArray, velocity: bool = False):
+    """``(R_NB, omega)`` (and with ``velocity``, the velocity or None) of a dense run at local times ``t``."""
     from .rotations import dcm_from_quaternion
 
     if sol is None:  # a phase of zero duration: its start state
-        return np.broadcast_to(case.R0, (t.size, 3, 3)).copy(), np.broadcast_to(case.omega0, (t.size, 3)).copy()
-    y = np.asarray(sol(t)).reshape(-1, t.size).T
-    q = y[:, 3:7] / np.linalg.norm(y[:, 3:7], axis=1, keepdims=True)
-    return dcm_from_quaternion(q), y[:, 0:3]
+        out = (np.broadcast_to(case.R0, (t.size, 3, 3)).copy(), np.broadcast_to(case.omega0, (t.size, 3)).copy())
+        v = np.broadcast_to(case.v0, (t.size, 3)).copy() if case.force_body is not None else None
+    else:
+        y = np.asarray(sol(t)).reshape(-1, t.size).T
+        q = y[:, 3:7] / np.linalg.norm(y[:, 3:7], axis=1, keepdims=True)
+        out = (dcm_from_quaternion(q), y[:, 0:3])
+        v = y[:, 7:10] if case.force_body is not None else None
+    return (*out, v) if velocity else out
 
 
 def ephemeris(case: Case, method: str | None = None) -> Ephemeris:
