@@ -132,6 +132,9 @@ def test_cli_writes_apm_and_acm(tmp_path, capsys):
     assert main(["disperse", str(case), "--dispersion", str(spec), "-o", str(tmp_path / "d.acm"), "--quiet"]) == 0
     got = read_acm(tmp_path / "d.acm")
     assert got.meta["cov"].shape == (4, 6) and np.all(got.meta["cov"][1:] > 0)
+    capsys.readouterr()
+    assert main(["disperse", str(case), "--dispersion", str(spec), "-o", str(tmp_path / "e.acm"), "--final"]) == 2
+    assert "--final: -o e.acm holds the attitude history" in capsys.readouterr().err
 
 
 def test_bad_inputs(tmp_path):

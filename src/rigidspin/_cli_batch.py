@@ -72,6 +72,9 @@ def _cmd_disperse(a: argparse.Namespace) -> int:
             import pyarrow  # noqa: F401
         except ImportError:
             raise CaseError(f"-o {out}: .parquet needs pyarrow (pip install 'rigidspin[tables]')") from None
+    if out.suffix.lower() == ".acm" and a.final:
+        raise CaseError(f"--final: -o {out.name} holds the attitude history and its covariance at every output time "
+                        "(drop --final, or write .npz / .csv / .parquet)")
     if a.workers is not None and a.scheduler is not None:
         raise CaseError("--workers: give --workers or --scheduler, not both")
     samples = spec.get("samples", DEFAULT_SAMPLES)
