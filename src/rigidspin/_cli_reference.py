@@ -13,7 +13,7 @@ import sys
 import textwrap
 from pathlib import Path
 
-from .case import CaseError, load_case
+from .case import CaseError
 
 __all__ = ["register"]
 
@@ -57,7 +57,9 @@ def _cmd_score(a: argparse.Namespace) -> int:
     if a.reference is not None and a.case is not None:
         raise CaseError("score: give one of --reference ID and --case CASE.toml, not both")
     # neither: the problem named in the file's header (a file exported from the suite)
-    ref = a.reference if a.reference is not None else load_case(a.case) if a.case is not None else None
+    from .cli import _load  # CASE: a file or an example name, as for every subcommand
+
+    ref = a.reference if a.reference is not None else _load(a.case) if a.case is not None else None
     tol = validate.SCORE_QUATERNION_TOL if a.quaternion_tol is None else a.quaternion_tol
     s = validate.score_file(a.result, ref, t0=a.epoch, quaternion_tol=tol)
     if a.format == "json":
@@ -110,7 +112,8 @@ def register(subparsers) -> None:
         epilog=SCORE_FORMATS)
     s.add_argument("result", help="RESULT.csv, .npz, .aem, rigidspin .json, a CCSDS .acm or a rigidspin SPICE .bc")
     s.add_argument("--reference", metavar="ID", help="suite id (rigidspin reference list)")
-    s.add_argument("--case", metavar="CASE.toml", help="a case an exact solution applies to")
+    s.add_argument("--case", metavar="CASE", help="a case an exact solution applies to (a TOML file or an example "
+                   "name)")
     s.add_argument("--plot", metavar="FILE.png", help="draw the errors against time on log axes")
     s.add_argument("--format", choices=("table", "json"), default="table")
     s.add_argument("--epoch", metavar="ISO", default=None,
