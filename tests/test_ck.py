@@ -133,6 +133,11 @@ def test_cli_writes_the_three_kernels(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "c.tsc" in err and "c.tf" in err and "records" in err
     assert read_ck(tmp_path / "c.bc").t[-1] == 120.0
+    # rigidspin score reads the CK's records back against the case's exact solution
+    capsys.readouterr()
+    assert main(["score", str(tmp_path / "c.bc"), "--case", str(src)]) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if x.strip().startswith("attitude error"))
+    assert float(line.split()[2]) <= 1e-12
     assert main(["solve", str(src), "-o", str(tmp_path / "c.json"), "--ck-tol", "1e-7"]) == 2
     assert "--ck-tol: applies to -o FILE.bc" in capsys.readouterr().err
     # your own spacecraft id and frame name
