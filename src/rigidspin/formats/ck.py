@@ -51,7 +51,6 @@ import datetime as _dt
 import math
 import re
 from dataclasses import dataclass
-from decimal import Decimal
 from pathlib import Path
 from typing import Any
 
@@ -450,5 +449,3 @@ def _instrument(comments: list[str]) -> int:
             return int(m.group(1))
     raise CaseError("CK: the comment area does not name the instrument: pass instrument=")
 
-
-_ = Decimal  # (iso_seconds returns Decimal)
