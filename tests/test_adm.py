@@ -198,3 +198,16 @@ def rigidspin_quaternion(tr):
     from rigidspin.rotations import continuous_quaternions
 
     return continuous_quaternions(tr.R_NB)
+
+
+def test_acm_blocks_name_their_segments_when_one_has_no_output_time(tmp_path):
+    case = example("galileo-timeline")
+    b = case.boundaries
+    case = case.replace(t=np.concatenate([np.linspace(0.0, b[1], 5), np.linspace(b[2] + 1.0, b[3], 4)]))
+    tr = solve(case)
+    text = write_acm(tmp_path / "g.acm", tr, case).read_text()
+    blocks = text.split("ATT_START\n")[1:]
+    assert len(blocks) == 2  # the coast has no output time, and no ATT block
+    assert blocks[0].startswith("COMMENT spin-up: ") and blocks[1].startswith("COMMENT burn: ")
+    assert "ATT_PREV_ID = ATT_1" in blocks[1]
+    assert np.array_equal(read_acm(tmp_path / "g.acm").t, case.t)

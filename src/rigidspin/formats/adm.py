@@ -184,10 +184,10 @@ def acm_text(traj, case, *, epoch: str = EPOCH, dispersion=None) -> str:
     if case.segments:
         from ..timeline import _times_of
 
-        groups = [g[keep[g]] for g in _times_of(case)]
+        groups = [(k, g[keep[g]]) for k, g in enumerate(_times_of(case))]
     else:
-        groups = [np.flatnonzero(keep)]
-    groups = [g for g in groups if g.size]
+        groups = [(0, np.flatnonzero(keep))]
+    groups = [(k, g) for k, g in groups if g.size]  # (a segment with no output time has no ATT block)
     phases = _phases(case)
     elements = ["ATT"] * len(groups) + ["PHYS"] + (["COV"] if dispersion is not None else []) + ["MAN"] * len(phases)
     name = _name(traj)
@@ -196,9 +196,9 @@ def acm_text(traj, case, *, epoch: str = EPOCH, dispersion=None) -> str:
               f"ACM_DATA_ELEMENTS = {', '.join(elements)}", f"START_TIME = {t[0]:.17g}", f"STOP_TIME = {t[-1]:.17g}",
               "META_STOP", ""]
     segs = traj.extra.get("segments") or []
-    for j, g in enumerate(groups):
-        label = (f"{segs[j]['name'] or 'segment ' + str(segs[j]['index'])}: {segs[j]['solution']} "
-                 f"({segs[j]['method']})") if case.segments and j < len(segs) else f"{traj.solution} ({traj.method})"
+    for j, (k, g) in enumerate(groups):
+        label = (f"{segs[k]['name'] or 'segment ' + str(segs[k]['index'])}: {segs[k]['solution']} "
+                 f"({segs[k]['method']})") if case.segments and k < len(segs) else f"{traj.solution} ({traj.method})"
         lines += ["ATT_START", f"COMMENT {label}", f"ATT_ID = ATT_{j + 1}"]
         if j:
             lines.append(f"ATT_PREV_ID = ATT_{j}")
