@@ -215,3 +215,30 @@ def test_prefetch_serves_a_grid_from_one_evaluation(jvm):
     R_BN = _matrices([p.getAttitude(None, epoch.shiftedBy(float(x)), eme) for x in t])
     assert p.core.misses == 0 and p.core.hits == 50
     assert rotation_angle_between(np.swapaxes(R_BN, 1, 2), solve(case.replace(t=t)).R_NB).max() <= 1e-12
+
+
+
+def test_numerical_propagator_with_the_provider(jvm):
+    """A NumericalPropagator (DormandPrince853, Earth point mass) carrying the provider: its states' attitudes at
+    the dates propagated to are rigidspin.solve's at those dates."""
+    from org.hipparchus.ode.nonstiff import DormandPrince853Integrator
+    from org.orekit.orbits import OrbitType
+    from org.orekit.propagation import SpacecraftState
+    from org.orekit.propagation.numerical import NumericalPropagator
+
+    from rigidspin.orekit import attitude_provider
+
+    case = example("romano-theorem2")
+    epoch = _epoch()
+    provider = attitude_provider(case, epoch, "EME2000")
+    orbit = _orbit(epoch)
+    prop = NumericalPropagator(DormandPrince853Integrator(1e-3, 60.0, 1e-6, 1e-9))
+    prop.setOrbitType(OrbitType.CARTESIAN)
+    prop.setAttitudeProvider(provider)
+    prop.setInitialState(SpacecraftState(orbit, provider.getAttitude(orbit, epoch, orbit.getFrame())))
+    t = np.linspace(0.0, case.t[-1], 17)
+    states = [prop.propagate(epoch.shiftedBy(float(x))) for x in t]
+    R_BN = _matrices([s.getAttitude() for s in states])
+    ref = solve(case.replace(t=t))
+    assert rotation_angle_between(np.swapaxes(R_BN, 1, 2), ref.R_NB).max() <= 1e-12
+    assert abs(states[-1].getDate().durationFrom(epoch) - case.t[-1]) <= 1e-9
