@@ -21,8 +21,8 @@ def require(module: bool = False) -> None:
     global _STARTED
     why = None
     try:
-        import jpype
-        import orekit_jpype
+        import jpype  # noqa: F401
+        import orekit_jpype  # noqa: F401
     except ImportError:
         why = "orekit-jpype is not installed"
     if why is None and shutil.which("java") is None and not os.environ.get("JAVA_HOME"):
@@ -33,8 +33,9 @@ def require(module: bool = False) -> None:
         pytest.skip(why, allow_module_level=module)
     if _STARTED:
         return
-    if not jpype.isJVMStarted():
-        orekit_jpype.initVM()
+    from rigidspin.orekit import start_jvm
+
+    start_jvm()
     from java.io import File
     from org.orekit.data import DataContext, DirectoryCrawler
 

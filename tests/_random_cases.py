@@ -29,3 +29,37 @@ def spinup_case(rng, *, prolate=False, down=False, big=False, T=None, n=41, forc
         T = min(T, 0.5 * abs(w3) * I3 / abs(M3))
     kw = dict(force_body=rng.normal(size=3) * 10.0, mass=2000.0) if force else {}
     return Case(inertia=[I1, I2, I3], omega0=[*wt, w3], torque_body=[*Mt, M3], t=np.linspace(0, T, n), **kw)
+
+
+#: An exact three-phase timeline of an axisymmetric body (case-file text): a Theorem 2 spin-up, an Euler-Poinsot
+#: coast, a Theorem 2 despin; 120 s, 13 output times. The adapters' tests write it to files and read it back.
+EXACT_TIMELINE = """
+name = "exact-timeline"
+[body]
+inertia = [1200.0, 1200.0, 400.0]
+[initial]
+omega = [0.002, -0.001, 0.05]
+[time]
+stop = 120.0
+num = 13
+[[segment]]
+name = "spin-up"
+duration = 40.0
+[segment.torque]
+body = [0.0, 0.0, 2.0]
+[[segment]]
+name = "coast"
+duration = 50.0
+[[segment]]
+name = "despin"
+duration = 30.0
+[segment.torque]
+body = [0.0, 0.0, -1.5]
+"""
+
+
+def exact_timeline() -> Case:
+    """:data:`EXACT_TIMELINE` as a case."""
+    import tomllib
+
+    return Case.from_dict(tomllib.loads(EXACT_TIMELINE))

@@ -7,43 +7,17 @@ own ``unitim`` (its TDB - TT constants set in the pool by hand, as NAIF's leap-s
 
 from __future__ import annotations
 
-import tomllib
-
 import numpy as np
 import pytest
 
+from _random_cases import EXACT_TIMELINE, exact_timeline
 from rigidspin import CaseError, example, solve
-from rigidspin.case import Case
 from rigidspin.cli import main
 from rigidspin.rotations import rotation_angle_between
 
 sp = pytest.importorskip("spiceypy")
 
 from rigidspin.formats.ck import DELTET, TICKS_PER_SECOND, ck_attitude, read_ck, write_ck  # noqa: E402
-
-TIMELINE = """
-name = "exact-timeline"
-[body]
-inertia = [1200.0, 1200.0, 400.0]
-[initial]
-omega = [0.002, -0.001, 0.05]
-[time]
-stop = 120.0
-num = 13
-[[segment]]
-name = "spin-up"
-duration = 40.0
-[segment.torque]
-body = [0.0, 0.0, 2.0]
-[[segment]]
-name = "coast"
-duration = 50.0
-[[segment]]
-name = "despin"
-duration = 30.0
-[segment.torque]
-body = [0.0, 0.0, -1.5]
-"""
 
 
 @pytest.fixture(autouse=True)
@@ -56,7 +30,7 @@ def _clean_pool():
 @pytest.mark.parametrize("which, tol", [pytest.param("romano-theorem2", 1e-6, marks=pytest.mark.slow),
                                         ("timeline", 1e-8)])  # make test keeps the timeline (boundaries as records)
 def test_spice_reads_back_the_solution(tmp_path, which, tol):
-    case = Case.from_dict(tomllib.loads(TIMELINE)) if which == "timeline" else example(which)
+    case = exact_timeline() if which == "timeline" else example(which)
     case = case.replace(t=np.linspace(0.0, min(case.t[-1], 60.0 if which != "timeline" else 120.0), 13))
     files = write_ck(tmp_path / "x.bc", case, tol=tol)
     assert files.sclk.is_file() and files.fk.is_file()
@@ -128,7 +102,7 @@ def test_bad_inputs_are_one_line_errors(tmp_path):
 
 def test_cli_writes_the_three_kernels(tmp_path, capsys):
     src = tmp_path / "c.toml"
-    src.write_text(TIMELINE)
+    src.write_text(EXACT_TIMELINE)
     assert main(["solve", str(src), "-o", str(tmp_path / "c.bc"), "--ck-tol", "1e-7"]) == 0
     err = capsys.readouterr().err
     assert "c.tsc" in err and "c.tf" in err and "records" in err

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 import _orekit  # noqa: E402
+from _random_cases import exact_timeline
 from rigidspin import CaseError, example, solve
 from rigidspin.formats import read_aem
 from rigidspin.rotations import rotation_angle_between
@@ -45,30 +46,7 @@ def _matrices(attitudes):
 
 
 # a spin-up of an axisymmetric body (Romano Theorem 3, exact), and a timeline of exact phases (spin-up
-# Theorem 2, a torque-free Euler-Poinsot coast of the same body, a despin)
-TIMELINE = """
-name = "exact-timeline"
-[body]
-inertia = [1200.0, 1200.0, 400.0]
-[initial]
-omega = [0.02, -0.01, 0.3]
-[time]
-stop = 600.0
-num = 61
-[[segment]]
-name = "spin-up"
-duration = 200.0
-[segment.torque]
-body = [0.0, 0.0, 4.0]
-[[segment]]
-name = "coast"
-duration = 250.0
-[[segment]]
-name = "despin"
-duration = 150.0
-[segment.torque]
-body = [0.0, 0.0, -3.0]
-"""
+# Theorem 2, a torque-free Euler-Poinsot coast of the same body, a despin: _random_cases.EXACT_TIMELINE)
 
 
 @pytest.mark.parametrize("which", ["romano-theorem3", "timeline"])
@@ -76,15 +54,9 @@ def test_keplerian_propagation_carries_the_closed_form(jvm, which, tmp_path):
     from org.orekit.frames import FramesFactory
     from org.orekit.propagation.analytical import KeplerianPropagator
 
-    from rigidspin.case import Case
     from rigidspin.orekit import attitude_provider
 
-    if which == "timeline":
-        import tomllib
-
-        case = Case.from_dict(tomllib.loads(TIMELINE))
-    else:
-        case = example(which)
+    case = exact_timeline() if which == "timeline" else example(which)
     epoch = _epoch()
     provider = attitude_provider(case, epoch, "EME2000")
     assert all(m == "exact" for _, _, m, _ in provider.core.ephemeris.phases)

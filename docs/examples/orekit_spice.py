@@ -18,7 +18,6 @@
 # %%
 import os
 import shutil
-import time
 from pathlib import Path
 
 import numpy as np
@@ -76,25 +75,9 @@ if have_orekit:
     sol = rigidspin.solve(case.replace(t=t))
     print(f"propagated {len(states)} SpacecraftStates; their attitude against rigidspin.solve: "
           f"{rotation_angle_between(np.swapaxes(R_BN, 1, 2), sol.R_NB).max():.1e} rad")
-    # what one call costs through JPype: an uncached date, a cached one, and a prefetched grid
-    dates = [epoch.shiftedBy(float(x)) for x in np.linspace(0.5, case.t[-1] - 0.5, 20 if QUICK else 200)]
-    fresh = attitude_provider(case, epoch, "EME2000")
-    t0 = time.perf_counter()
-    for d in dates:
-        fresh.getAttitude(orbit, d, eme2000)
-    t1 = time.perf_counter()
-    for d in dates:
-        fresh.getAttitude(orbit, d, eme2000)
-    t2 = time.perf_counter()
-    grid = attitude_provider(case, epoch, "EME2000")
-    t3 = time.perf_counter()
-    grid.core.prefetch(dates)
-    for d in dates:
-        grid.getAttitude(orbit, d, eme2000)
-    t4 = time.perf_counter()
-    n = len(dates)
-    print(f"getAttitude through JPype, {n} dates: {(t1 - t0) / n * 1e3:.2f} ms each uncached, "
-          f"{(t2 - t1) / n * 1e3:.3f} ms cached, {(t4 - t3) / n * 1e3:.3f} ms each with prefetch(dates)")
+    # repeated dates come from the cache; a grid known in advance is evaluated in one vectorised call
+    provider.core.prefetch([epoch.shiftedBy(float(x)) for x in np.linspace(0.5, case.t[-1] - 0.5, 20)])
+    print(f"cache: {provider.core.hits} dates served from it, {provider.core.misses} evaluated")
 else:
     print("note: Orekit part skipped (needs orekit-jpype, a Java runtime and the Orekit data folder)")
 
@@ -103,6 +86,8 @@ else:
 # uncached date costs one evaluation of the closed form (milliseconds through the numpy engine); Orekit asks
 # the same date several times in a propagation step, and the cache answers those. Where the dates are known
 # in advance (a fixed-step handler), `provider.core.prefetch(dates)` evaluates them in one vectorised call.
+# What each costs through JPype is measured by `benchmarks/bench_orekit_provider.py` (`make bench`) and stated
+# in the Speed page, "Inside Orekit".
 #
 # ## SPICE: a type 3 C-kernel with its clock and frame kernels
 #

@@ -116,9 +116,11 @@ def _cmd_solve(a: argparse.Namespace) -> int:
             raise CaseError(f"{opt}: applies to -o FILE.bc (a SPICE CK) only")
     traj = solve(case, a.method, verify=a.verify)
     if fmt == "ck":
+        from .ephemeris import Ephemeris
         from .formats.ck import write_ck
 
-        files = write_ck(a.output, case, tol=1e-8 if a.ck_tol is None else a.ck_tol, method=a.method,
+        files = write_ck(a.output, Ephemeris(case, a.method, trajectory=traj),
+                         tol=1e-8 if a.ck_tol is None else a.ck_tol,
                          epoch=a.epoch or EPOCH, spacecraft=-999 if a.ck_spacecraft is None else a.ck_spacecraft,
                          frame=a.ck_frame or "RIGIDSPIN_BODY")
         e = files.interpolation_error

@@ -23,7 +23,7 @@ Example::
     from rigidspin import example
     from rigidspin.ephemeris import ephemeris
     e = ephemeris(example("galileo-timeline"))
-    s = e.at([10.0, 3600.0])          # s.R_NB, s.omega, s.omega_dot, s.trajectory
+    s = e.at([10.0, 300.0])           # s.t, s.R_NB, s.omega, s.omega_dot
 """
 
 from __future__ import annotations
@@ -82,16 +82,17 @@ class Ephemeris:
     span : float
         The last time that may be asked, s.
     trajectory : Trajectory
-        The solve of the case at its own output times (its error figures are the case's).
+        The solve of the case at its own output times (its error figures are the case's); pass
+        ``trajectory=`` (``rigidspin.solve(case, method)``'s result) where it is already solved.
     phases : list of (start, end, method, solution)
         One per segment (one for a single-phase case).
     """
 
-    def __init__(self, case: Case, method: str | None = None):
+    def __init__(self, case: Case, method: str | None = None, *, trajectory: Trajectory | None = None):
         from .solve import solve
 
         self.case = case
-        tr = solve(case, method)
+        tr = solve(case, method) if trajectory is None else trajectory  # (a caller that has solved it already)
         self.trajectory: Trajectory = tr
         self.span = float(case.t[-1])
         # an integrated phase is integrated once, over the whole phase, at NUMERICAL_RTOL, and evaluated from

@@ -16,8 +16,8 @@ acceleration ``omega_dot`` (rad/s^2, Euler's equation at the solution's state). 
 after the case's last output time (the span ``auto`` assessed its solution for) is refused with a Java
 ``IllegalArgumentException`` naming the date; nothing is extrapolated.
 
-Cost. Each uncached date costs one evaluation of the closed form (about 1-5 ms through the numpy engine,
-docs/orekit-spice.md gives the measured figures); every date asked is cached (``cache`` entries, least
+Cost. Each uncached date costs one evaluation of the closed form (milliseconds through the numpy engine:
+docs/speed.md, "Inside Orekit", gives the measured figures); every date asked is cached (``cache`` entries, least
 recently used dropped), since Orekit asks the same date several times (a propagation step, its handlers and
 event detectors). :meth:`prefetch` evaluates a whole grid of dates in one vectorised call (a fixed-step
 propagation's dates: one call instead of one per step).
@@ -129,7 +129,7 @@ class RigidspinAttitudeProvider:
     def seconds(self, date) -> float:
         return float(date.durationFrom(self.epoch))
 
-    def _java_objects(self, t: float, R_NB, w, wd):
+    def _java_objects(self, R_NB, w, wd):
         from org.hipparchus.geometry.euclidean.threed import Rotation, Vector3D
 
         q = quaternion_from_dcm(R_NB)  # scalar-last Hamilton of R_NB = Orekit's N -> B transform (q0 scalar)
@@ -150,7 +150,7 @@ class RigidspinAttitudeProvider:
             return got
         self.misses += 1
         s = self.ephemeris.at(t)
-        value = self._java_objects(t, s.R_NB[0], s.omega[0], s.omega_dot[0])
+        value = self._java_objects(s.R_NB[0], s.omega[0], s.omega_dot[0])
         self._remember(t, value)
         return value
 
@@ -163,7 +163,7 @@ class RigidspinAttitudeProvider:
             return 0
         s = self.ephemeris.at(t)
         for k, x in enumerate(t):
-            self._remember(float(x), self._java_objects(float(x), s.R_NB[k], s.omega[k], s.omega_dot[k]))
+            self._remember(float(x), self._java_objects(s.R_NB[k], s.omega[k], s.omega_dot[k]))
         return int(t.size)
 
     def attitude(self, date, frame):

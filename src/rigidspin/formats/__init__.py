@@ -53,6 +53,8 @@ __all__ = [
 
 #: Formats by file extension.
 FORMATS = {".aem": "aem", ".csv": "csv", ".npz": "npz", ".json": "json"}
+#: Formats :func:`read_trajectory` also reads (by extension), written from a case rather than a trajectory.
+_READ_ONLY = {".acm": "acm", ".bc": "ck"}
 
 
 def format_of(path: str | Path, fmt: str | None = None) -> str:
@@ -147,20 +149,19 @@ def read_trajectory(path: str | Path, *, fmt: str | None = None, t0: str | None 
     CaseError
         Any refusal, naming the column / keyword and the row / line.
     """
-    suffix = Path(path).suffix.lower()
-    if fmt is None and suffix in (".acm", ".bc"):  # written from a case (solve -o): read, never written here
-        if not Path(path).is_file():
-            raise CaseError(f"{path}: no such file")
-        if suffix == ".acm":
-            from .adm import read_acm
+    # an ACM or a CK is written from a case (solve -o, rigidspin.formats.adm / .ck), never by write_trajectory
+    f = _READ_ONLY.get(Path(path).suffix.lower()) if fmt is None else None
+    f = f or format_of(path, fmt)
+    if not Path(path).is_file():
+        raise CaseError(f"{path}: no such file")
+    if f == "acm":
+        from .adm import read_acm
 
-            return read_acm(path)
+        return read_acm(path)
+    if f == "ck":
         from .ck import read_ck
 
         return read_ck(path)
-    f = format_of(path, fmt)
-    if not Path(path).is_file():
-        raise CaseError(f"{path}: no such file")
     if f == "aem":
         return read_aem(path, t0=t0, quaternion_tol=quaternion_tol)
     if f == "csv":

@@ -113,6 +113,20 @@ def _comments(traj, case, epoch: str) -> list[str]:
     return [re.sub(r"\s+", " ", x) for x in c]
 
 
+_INERTIA_KEYS = ("IXX", "IYY", "IZZ", "IXY", "IXZ", "IYZ")
+
+
+def _inertia_lines(case) -> list[str]:
+    """The inertia keywords of the APM's INERTIA and the ACM's PHYS block: principal axes, products 0."""
+    return ["INERTIA_REF_FRAME = SC_BODY_1",
+            *(f"{n} = {_f(v)} [kg*m**2]" for n, v in zip(_INERTIA_KEYS, [*case.inertia, 0.0, 0.0, 0.0], strict=True))]
+
+
+def _inertia_matrix(g: dict[str, float]) -> NDArray[np.float64]:
+    """The symmetric tensor of the six inertia keywords (kg m^2)."""
+    return np.array([[g["IXX"], g["IXY"], g["IXZ"]], [g["IXY"], g["IYY"], g["IYZ"]], [g["IXZ"], g["IYZ"], g["IZZ"]]])
+
+
 def apm_text(traj, case, *, index: int = -1, epoch: str = EPOCH) -> str:
     """APM KVN text of the state ``traj[index]`` (default the final state) of the result of ``case``."""
     _check_finite(traj)
@@ -128,9 +142,7 @@ def apm_text(traj, case, *, index: int = -1, epoch: str = EPOCH) -> str:
               *(f"{n} = {_f(v)}" for n, v in zip(("Q1", "Q2", "Q3", "QC"), q, strict=True)), "QUAT_STOP", "",
               "ANGVEL_START", "REF_FRAME_A = EME2000", "REF_FRAME_B = SC_BODY_1", "ANGVEL_FRAME = SC_BODY_1",
               *(f"ANGVEL_{n} = {_f(v)} [deg/s]" for n, v in zip("XYZ", w, strict=True)), "ANGVEL_STOP", "",
-              "INERTIA_START", "COMMENT principal axes of the body frame", "INERTIA_REF_FRAME = SC_BODY_1",
-              *(f"{n} = {_f(v)} [kg*m**2]" for n, v in zip(("IXX", "IYY", "IZZ"), case.inertia, strict=True)),
-              *(f"{n} = {_f(0.0)} [kg*m**2]" for n in ("IXY", "IXZ", "IYZ")), "INERTIA_STOP"]
+              "INERTIA_START", "COMMENT principal axes of the body frame", *_inertia_lines(case), "INERTIA_STOP"]
     for p in _phases(case):
         if p["body"] is None:
             continue
@@ -210,9 +222,7 @@ def acm_text(traj, case, *, epoch: str = EPOCH, dispersion=None) -> str:
     m = case.mass if case.mass is not None else next((sg.mass for sg in case.segments or () if sg.mass), None)
     if m is not None:
         lines.append(f"WET_MASS = {_f(m)} [kg]")
-    lines += ["INERTIA_REF_FRAME = SC_BODY_1",
-              *(f"{n} = {_f(v)} [kg*m**2]" for n, v in zip(("IXX", "IYY", "IZZ"), case.inertia, strict=True)),
-              *(f"{n} = {_f(0.0)} [kg*m**2]" for n in ("IXY", "IXZ", "IYZ")), "PHYS_STOP", ""]
+    lines += [*_inertia_lines(case), "PHYS_STOP", ""]
     if dispersion is not None:
         cov, _ = _cov_block(traj, dispersion)
         lines += cov + [""]
@@ -350,9 +360,7 @@ def read_apm(path: str | Path, *, t0: str = EPOCH) -> APM:
     inertia = None
     if "INERTIA" in vals:
         ib = vals["INERTIA"]
-        g = {k: _num(where, ib[k][0], k, ib[k][1]) for k in ("IXX", "IYY", "IZZ", "IXY", "IXZ", "IYZ")}
-        inertia = np.array([[g["IXX"], g["IXY"], g["IXZ"]], [g["IXY"], g["IYY"], g["IYZ"]],
-                            [g["IXZ"], g["IYZ"], g["IZZ"]]])
+        inertia = _inertia_matrix({k: _num(where, ib[k][0], k, ib[k][1]) for k in _INERTIA_KEYS})
     maneuvers = [{"start": float(iso_seconds(m["MAN_EPOCH_START"][1]) - base),
                   "duration": _num(where, m["MAN_DURATION"][0], "MAN_DURATION", m["MAN_DURATION"][1]),
                   "torque": np.array([_num(where, m[k][0], k, m[k][1]) for k in ("MAN_TOR_X", "MAN_TOR_Y",
@@ -423,10 +431,9 @@ def read_acm(path: str | Path) -> TrajectoryData:
                                              "omega": ["ANGVEL_X", "ANGVEL_Y", "ANGVEL_Z"]})
     out: dict[str, Any] = {"comments": comments, "metadata": {k: v[1] for k, v in meta.items()}}
     if phys:
-        g = {k: float(phys[k][1]) for k in ("IXX", "IYY", "IZZ", "IXY", "IXZ", "IYZ") if k in phys}
+        g = {k: float(phys[k][1]) for k in _INERTIA_KEYS if k in phys}
         if len(g) == 6:
-            out["inertia"] = np.array([[g["IXX"], g["IXY"], g["IXZ"]], [g["IXY"], g["IYY"], g["IYZ"]],
-                                       [g["IXZ"], g["IYZ"], g["IZZ"]]])
+            out["inertia"] = _inertia_matrix(g)
         if "WET_MASS" in phys:
             out["mass"] = float(phys["WET_MASS"][1])
     if covs:
