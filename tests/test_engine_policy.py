@@ -37,14 +37,106 @@ def test_numpy_until_the_work_pays_for_the_load_then_compiled(policy):
     assert _common.resolve_engine("auto", "torque_free", 2 * _common.LOAD_SECONDS) == "numba"
 
 
-def test_a_first_compile_waits_longer_and_says_so(policy, caplog):
+def test_a_first_compile_runs_in_the_background_then_loads(policy, caplog):
+    """Without a warm cache the work that would pay for a load starts a background compile (announced once); the
+    numpy path goes on meanwhile, and once it is done the next call loads the kernels."""
+    started = []
+
+    class Proc:
+        code = None
+
+        def poll(self):
+            return self.code
+
+    proc = Proc()
+
+    def spawn(family):
+        started.append(family)
+        _common._compiling[family] = proc
+        return True
+
+    policy.setattr(_common, "_compiling", {})
+    policy.setattr(_common, "_cache_warm", lambda family: False)
+    policy.setattr(_common, "compile_in_background", spawn)
+    one = _common.LOAD_SECONDS / 4
+    assert [_common.resolve_engine("auto", "spherical", one) for _ in range(3)] == ["numpy"] * 3
+    assert started == []  # below the load's cost: nothing started
+    assert _common.resolve_engine("auto", "spherical", one) == "numpy" and started == ["spherical"]
+    assert _common.resolve_engine("auto", "spherical", 10 * _common.COMPILE_SECONDS) == "numpy"  # still running
+    proc.code = 0
+    policy.setattr(_common, "_cache_warm", lambda family: True)
+    assert _common.resolve_engine("auto", "spherical", 1e-6) == "numba"
+    assert started == ["spherical"] and "spherical" in _common._loaded
+
+
+def test_without_a_background_compile_the_first_compile_waits_longer_and_says_so(policy, caplog):
+    policy.setenv(_common.BACKGROUND_ENV, "0")
+    policy.setattr(_common, "_compiling", {})
     policy.setattr(_common, "_cache_warm", lambda family: False)
     assert _common.resolve_engine("auto", "spherical", _common.LOAD_SECONDS * 2) == "numpy"
+    assert _common._compiling == {}
     with caplog.at_level(logging.WARNING, logger="rigidspin"):
         assert _common.resolve_engine("auto", "spherical", _common.COMPILE_SECONDS) == "numba"
     msgs = [r.getMessage() for r in caplog.records]
     assert len(msgs) == 1 and "compiling rigidspin's spherical kernels once (about 20 s" in msgs[0]
-    assert _common.ENGINE_ENV in msgs[0]
+    assert _common.ENGINE_ENV in msgs[0] and "rigidspin compile" in msgs[0]
+
+
+def test_batch_engine_is_chosen_per_call(policy):
+    started = []
+    policy.setattr(_common, "_compiling", {})
+    policy.setattr(_common, "compile_in_background", lambda f: started.append(f) or True)
+    # warm cache: numba where the call's numpy work pays for the load
+    assert _common.batch_engine(("spherical",), 0.5 * _common.LOAD_SECONDS) == "numpy"
+    assert _common.batch_engine(("spherical",), _common.LOAD_SECONDS) == "numba"
+    assert _common.batch_engine(("spherical",), 0.0) == "numba"  # loaded now
+    assert _common.batch_engine((), 1e9) == "numpy"  # numerical only
+    # a cold family: the numpy path for a call that does not pay for a compile, with the compile started
+    policy.setattr(_common, "_cache_warm", lambda family: False)
+    assert _common.batch_engine(("thrusting",), 2 * _common.LOAD_SECONDS) == "numpy"
+    assert started == ["thrusting"]
+    assert _common.batch_engine(("torque_free",), 1e-3 * _common.LOAD_SECONDS) == "numpy"
+    assert started == ["thrusting"]  # too small a call to start anything
+    assert _common.batch_engine(("torque_free",), _common.COMPILE_SECONDS) == "numba"  # pays for it: here
+    policy.setenv(_common.ENGINE_ENV, "numpy")
+    assert _common.batch_engine(("torque_free",), 1e9) == "numpy"
+
+
+def test_a_small_first_batch_runs_the_numpy_path_with_the_same_bits(policy):
+    """A fresh process's first small batch with a cold cache: the numpy path for every block (the same values
+    as the numpy engine pinned, bit for bit), and the family's compile started for the calls after it."""
+    import rigidspin
+    from rigidspin.batch import solve_batch
+
+    started = []
+    policy.setattr(_common, "_compiling", {})
+    policy.setattr(_common, "_cache_warm", lambda family: False)
+    policy.setattr(_common, "compile_in_background", lambda f: started.append(f) or True)
+    case = rigidspin.example("romano-theorem2")
+    w = case.omega0 * np.linspace(1.0, 1.2, 3000)[:, None]
+    got = solve_batch(case, omega0=w, t=case.t[-1:], block=1000)
+    assert started == ["spherical"] and "spherical" not in _common._loaded
+    policy.setenv(_common.ENGINE_ENV, "numpy")
+    ref = solve_batch(case, omega0=w, t=case.t[-1:], block=1000)
+    assert np.array_equal(got.R_NB, ref.R_NB) and np.array_equal(got.omega, ref.omega)
+
+
+def test_compile_locks(policy, tmp_path):
+    import os
+    import tempfile
+
+    policy.setattr(tempfile, "tempdir", str(tmp_path))
+    assert not _common._lock_alive("spherical")
+    assert _common.acquire_lock("spherical") and _common._lock_alive("spherical")
+    assert not _common.acquire_lock("spherical")  # one compile at a time
+    with open(_common._lock_path("spherical")) as f:
+        assert int(f.read()) == os.getpid()
+    _common.release_lock("spherical")
+    assert not _common._lock_alive("spherical")
+    with open(_common._lock_path("thrusting"), "w") as f:  # a dead process's lock is stale
+        f.write("999999999")
+    assert not _common._lock_alive("thrusting") and _common.acquire_lock("thrusting")
+    _common.release_lock("thrusting")
 
 
 def test_pins_and_a_missing_numba(policy):
@@ -85,7 +177,12 @@ def test_a_one_off_solve_takes_the_numpy_path(policy):
 
 
 def test_batch_blocks_are_pinned(policy):
-    """Inside a batch block "auto" is the compiled engine from the first call (the same bits in every process)."""
+    """Inside a batch block "auto" is the engine the call chose (the same bits in every process)."""
     with _common.pinned_auto():
         assert _common.resolve_engine("auto", "thrusting", 1e-6) == "numba"
     assert _common.resolve_engine("auto", "spherical", 1e-6) == "numpy"
+    with _common.pinned_auto("numpy"):
+        assert _common.resolve_engine("auto", "thrusting", 1e9) == "numpy"
+    with pytest.raises(ValueError, match="engine must be"):
+        with _common.pinned_auto("auto"):
+            pass

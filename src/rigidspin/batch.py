@@ -521,12 +521,48 @@ def _timeline_chained(case: Case, params: dict[str, NDArray], pinned: list, offs
 
 
 def _solve_block(case: Case, key: tuple[str, str], params: dict[str, NDArray], offset: int,
-                 estimate: bool, check: bool) -> dict[str, Any]:
-    """Solve one block of samples; sample numbers in messages start at ``offset``."""
+                 estimate: bool, check: bool, engine: str = "numba") -> dict[str, Any]:
+    """Solve one block of samples on ``engine`` (the call's, :func:`_call_engine`); sample numbers in messages
+    start at ``offset``."""
     from .analytic._common import pinned_auto
 
-    with pinned_auto():  # engine "auto" the same in every process that runs a block (the same bits)
+    with pinned_auto(engine):  # engine "auto" the same in every process that runs a block (the same bits)
         return _solve_block_pinned(case, key, params, offset, estimate, check)
+
+
+def _families(key: tuple[str, str]) -> tuple[str, ...]:
+    """The compiled kernel families (analytic._common.FAMILIES) a call's solution uses."""
+    if key[0] == "timeline":
+        return ("spherical", "torque_free", "thrusting")  # whatever its segments take (decided inside blocks)
+    if key[1].startswith("romano2008"):
+        return ("spherical",)
+    if "tsiotras1996" in key[1] or "beck1994" in key[1]:
+        return ("thrusting",)
+    if key[0] == "exact":
+        return ("torque_free",)
+    return ()
+
+
+def _call_engine(case: Case, key: tuple[str, str], K: int, estimate: bool) -> str:
+    """The engine of every block of one solve_batch / disperse call (analytic._common.batch_engine): from the
+    kernel families the call uses and its numpy path's estimated seconds, chosen here, once, by the caller."""
+    from .analytic._common import batch_engine, numpy_work
+
+    fams = _families(key)
+    if not fams:
+        return "numpy"
+    N = case.t.shape[0]
+    if key[0] == "timeline":
+        n = len(case.segments)
+        work = K * n * numpy_work("thrusting", times=max(1, N // n))
+    elif fams == ("thrusting",):
+        # final states: the vectorised kernel (with its estimates about 60x the cost of a final state: 2.9 ms
+        # against 25-70 us a sample, measured); more times: one solve per sample
+        work = (numpy_work("thrusting", cases=K * (60 if estimate else 1)) if N == 1
+                else K * numpy_work("thrusting", times=N))
+    else:
+        work = numpy_work(fams[0], cases=K * N)
+    return batch_engine(fams, work)
 
 
 def _solve_block_pinned(case: Case, key: tuple[str, str], params: dict[str, NDArray], offset: int,
@@ -664,9 +700,9 @@ def _nonzero(s: NDArray) -> NDArray:
 
 
 def _dispersion_block(case: Case, key: tuple[str, str], rules: list, n: int, seq: np.random.SeedSequence,
-                      offset: int, estimate: bool, check: bool) -> dict[str, Any]:
-    """Draw one block of a dispersion from its own SeedSequence, then solve it."""
-    return _solve_block(case, key, _draw(rules, n, seq), offset, estimate, check)
+                      offset: int, estimate: bool, check: bool, engine: str = "numba") -> dict[str, Any]:
+    """Draw one block of a dispersion from its own SeedSequence, then solve it (on ``engine``)."""
+    return _solve_block(case, key, _draw(rules, n, seq), offset, estimate, check, engine)
 
 
 def _draw(rules: list, n: int, seq: np.random.SeedSequence) -> dict[str, NDArray[np.float64]]:
@@ -886,8 +922,9 @@ def solve_batch(
     est = check if estimate is None else bool(estimate)
     sizes = block_sizes(K, block)
     starts = np.cumsum([0, *sizes])
-    tasks = [(case, key, {n: v[starts[i]:starts[i + 1]] for n, v in params.items()}, int(starts[i]), est, check)
-             for i in range(len(sizes))]
+    engine = _call_engine(case, key, K, est)
+    tasks = [(case, key, {n: v[starts[i]:starts[i + 1]] for n, v in params.items()}, int(starts[i]), est, check,
+              engine) for i in range(len(sizes))]
     fp = _fingerprint("batch", case.to_dict(), key, est, check, sizes, *sorted(params.items(), key=lambda x: x[0]))
     results = _run(case, key, _solve_block, tasks, sizes, fp, executor=executor, out_dir=out_dir, progress=progress)
     return _assemble(case, key, results, None, block)
@@ -999,8 +1036,9 @@ def solve_dispersion(
     sizes = block_sizes(samples, block)
     seqs = np.random.SeedSequence(seed).spawn(len(sizes))
     starts = np.cumsum([0, *sizes])
-    tasks = [(case, key, rules, n, s, int(starts[i]), est, check) for i, (n, s) in enumerate(zip(sizes, seqs,
-                                                                                                   strict=True))]
+    engine = _call_engine(case, key, samples, est)
+    tasks = [(case, key, rules, n, s, int(starts[i]), est, check, engine)
+             for i, (n, s) in enumerate(zip(sizes, seqs, strict=True))]
     fp = _fingerprint("dispersion", case.to_dict(), key, est, check, sizes, seed,
                       [(r[0], r[1], r[2].tolist()) for r in rules])
     results = _run(case, key, _dispersion_block, tasks, sizes, fp, executor=executor, out_dir=out_dir,

@@ -250,6 +250,24 @@ def _cmd_demo(a: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_compile(a: argparse.Namespace) -> int:
+    from .analytic import _common, warmup
+
+    if not _common._numba_importable():
+        raise CaseError("compile: numba is not installed (pip install numba); the numpy path needs no compiling")
+    for fam in a.family:
+        if fam not in _common.FAMILIES:
+            raise CaseError(f"compile: unknown kernel family {fam!r}; must be one of {', '.join(_common.FAMILIES)}")
+    for fam in a.family or list(_common.FAMILIES):
+        doing = "in the cache, checking" if _common._cache_warm(fam) else \
+            f"compiling (about {_common.COMPILE_SECONDS:.0f} s)"
+        print(f"{fam}: {doing} ...", end="", flush=True)
+        took = warmup.compile_family(fam, wait=True)
+        print(" another process compiled it" if took == 0.0 else f" {took:.1f} s", flush=True)
+    print("the compiled kernels are in numba's cache: later processes load them instead of compiling")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     from . import __version__
 
@@ -324,6 +342,13 @@ def _parser() -> argparse.ArgumentParser:
     d = sub.add_parser("demo", help="solve the Galileo spin-up, print a table and write a figure")
     d.add_argument("-o", "--output", default="rigidspin-demo.png", help="figure file (default: rigidspin-demo.png)")
     d.set_defaults(func=_cmd_demo)
+
+    cm = sub.add_parser("compile", help="compile the compiled engine's kernels ahead of time (numba's on-disk "
+                                        "cache; about 20 s per family, once per installation)")
+    cm.add_argument("family", nargs="*",
+                    help="kernel families (default: all): spherical (Romano), torque_free (Euler-Poinsot), "
+                         "thrusting (Tsiotras & Longuski, Beck & Longuski)")
+    cm.set_defaults(func=_cmd_compile)
 
     from ._cli_batch import register as _register_batch
     from ._cli_reference import register as _register_reference

@@ -56,13 +56,16 @@ _pinned = threading.local()  # batch blocks: "auto" independent of the process's
 
 
 @contextlib.contextmanager
-def pinned_auto():
-    """Within the block (a context manager, per thread), "auto" is "numba" wherever numba imports, whatever
-    this process did before: the blocks of solve_batch / disperse give the same bits in one process, in
-    worker processes and on Dask workers (the rent-or-buy rule depends on each process's history; a batch is
-    the work that pays for the kernels anyway). A first compile is still announced."""
-    prev = getattr(_pinned, "on", False)
-    _pinned.on = True
+def pinned_auto(engine: str = "numba"):
+    """Within the block (a context manager, per thread), "auto" is ``engine`` ("numba" only where numba imports),
+    whatever this process did before: the blocks of one solve_batch / disperse call run on the engine the caller
+    chose for the whole call (:func:`batch_engine`), and give the same bits in one process, in worker processes
+    and on Dask workers (the rent-or-buy rule depends on each process's history). A first compile is still
+    announced."""
+    if engine not in ("numpy", "numba"):
+        raise ValueError(f"engine must be 'numpy' or 'numba', got {engine!r}")
+    prev = getattr(_pinned, "on", None)
+    _pinned.on = engine
     try:
         yield
     finally:
@@ -79,24 +82,209 @@ def _numba_importable() -> bool:
 
 def _cache_warm(family: str) -> bool:
     """Whether numba's on-disk cache holds the family's kernels for the current source (its index files in the
-    module's ``__pycache__``, newer than the source): loading them costs LOAD_SECONDS, compiling COMPILE_SECONDS."""
+    module's ``__pycache__``, newer than the source, and no compile of them under way in another process, which
+    writes them one by one): loading them costs LOAD_SECONDS, compiling COMPILE_SECONDS."""
     import glob
     import os
 
     mod = FAMILIES[family]
     src = os.path.join(os.path.dirname(__file__), mod + ".py")
-    roots = [os.path.join(os.path.dirname(__file__), "__pycache__")]
-    if os.environ.get("NUMBA_CACHE_DIR"):
-        roots.append(os.environ["NUMBA_CACHE_DIR"])
+    here = os.path.dirname(__file__)
+    if os.environ.get("NUMBA_CACHE_DIR"):  # numba then caches there only
+        roots = [os.environ["NUMBA_CACHE_DIR"]]
+    elif os.access(here, os.W_OK):  # beside the source (numba's in-tree locator)
+        roots = [os.path.join(here, "__pycache__")]
+    else:  # a read-only installation: numba's user-wide cache
+        roots = [os.path.join(os.environ.get("XDG_CACHE_HOME") or os.path.expanduser("~/.cache"), "numba")]
     try:
         stamp = os.path.getmtime(src)
     except OSError:
+        return False
+    if _lock_alive(family):
         return False
     for root in roots:
         found = glob.glob(os.path.join(root, "**", mod + ".*.nbi"), recursive=True)
         if found and max(os.path.getmtime(f) for f in found) >= stamp:  # old entries (moved functions) stay
             return True
     return False
+
+
+# --------------------------------------------------------------------------
+# Compiling in the background
+# --------------------------------------------------------------------------
+
+#: Environment variable: "0" stops ``engine="auto"`` from compiling a family in a background process (it then
+#: compiles in the calling process once the numpy work reaches COMPILE_SECONDS, as ``RIGIDSPIN_ENGINE`` unset did).
+BACKGROUND_ENV = "RIGIDSPIN_BACKGROUND_COMPILE"
+#: A compile lock older than this (s) is stale (its process died without removing it).
+LOCK_STALE_SECONDS = 600.0
+
+_compiling: dict[str, object] = {}  # family -> the Popen of this process's background compile
+
+
+def _lock_path(family: str) -> str:
+    """The lock a compile of ``family`` holds while it writes numba's cache (one per installed source and user)."""
+    import hashlib
+    import os
+    import tempfile
+
+    src = os.path.join(os.path.dirname(os.path.abspath(__file__)), FAMILIES[family] + ".py")
+    cache = os.environ.get("NUMBA_CACHE_DIR", "")
+    tag = hashlib.sha1(f"{src}|{cache}".encode()).hexdigest()[:12]
+    uid = os.getuid() if hasattr(os, "getuid") else 0
+    return os.path.join(tempfile.gettempdir(), f"rigidspin-compile-{family}-{uid}-{tag}.lock")
+
+
+def _lock_alive(family: str) -> bool:
+    """Whether a compile of ``family`` holds its lock: the lock exists, is younger than LOCK_STALE_SECONDS and
+    its process (pid in the file) is alive."""
+    import os
+    import time
+
+    path = _lock_path(family)
+    try:
+        age = time.time() - os.path.getmtime(path)
+        with open(path) as f:
+            pid = int(f.read().strip() or 0)
+    except (OSError, ValueError):
+        return False
+    if age > LOCK_STALE_SECONDS or pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # alive, another user's (or no permission to ask): trust the lock
+        return True
+    return True
+
+
+def acquire_lock(family: str) -> bool:
+    """Take ``family``'s compile lock for this process (False: another live compile holds it)."""
+    import os
+
+    path = _lock_path(family)
+    for _ in range(2):
+        try:
+            fd = os.open(path, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+        except FileExistsError:
+            if _lock_alive(family):
+                return False
+            try:
+                os.remove(path)  # stale
+            except OSError:
+                return False
+            continue
+        with os.fdopen(fd, "w") as f:
+            f.write(str(os.getpid()))
+        return True
+    return False
+
+
+def release_lock(family: str) -> None:
+    import os
+
+    try:
+        os.remove(_lock_path(family))
+    except OSError:
+        pass
+
+
+def compile_in_background(family: str) -> bool:
+    """Start compiling ``family``'s kernels into numba's on-disk cache in a detached process
+    (``python -m rigidspin.analytic.warmup FAMILY``, the operations :mod:`.warmup` runs), announced once on the
+    ``rigidspin`` logger. Returns whether a compile is now under way (False where it could not start, or
+    ``RIGIDSPIN_BACKGROUND_COMPILE=0``). Nothing starts where a live compile of the family already holds its
+    lock (another process's), which then counts as under way."""
+    import os
+    import subprocess
+    import sys
+
+    if os.environ.get(BACKGROUND_ENV, "").strip() == "0":
+        return False
+    if family in _compiling:
+        return True
+    if _lock_alive(family):
+        _compiling[family] = None
+        return True
+    env = dict(os.environ, **{ENGINE_ENV: "numba"})
+    try:
+        proc = subprocess.Popen([sys.executable, "-m", "rigidspin.analytic.warmup", family], env=env,
+                                stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                                start_new_session=True)
+    except OSError:
+        return False
+    _compiling[family] = proc
+    if family not in _announced:
+        import logging
+
+        _announced.add(family)
+        logging.getLogger("rigidspin").warning(
+            "compiling rigidspin's %s kernels in a background process (about %.0f s, once; until then this process "
+            "runs the numpy path, and later processes load the compiled kernels in about %.1f s; "
+            "`rigidspin compile` does it ahead of time, %s=numpy never compiles)",
+            family, COMPILE_SECONDS, LOAD_SECONDS, ENGINE_ENV)
+    return True
+
+
+def _background_state(family: str) -> str:
+    """"running", "done" (the cache is now warm: a later check costs LOAD_SECONDS) or "none"."""
+    if family not in _compiling:
+        return "none"
+    proc = _compiling[family]
+    if proc is not None and proc.poll() is None:
+        return "running"
+    if proc is None and _lock_alive(family):
+        return "running"
+    del _compiling[family]
+    _warm[family] = _cache_warm(family)
+    return "done" if _warm[family] else "none"
+
+
+def _auto_pin() -> str | None:
+    """``$RIGIDSPIN_ENGINE`` where it pins "numpy" or "numba", else None."""
+    import os
+
+    pinned = os.environ.get(ENGINE_ENV, "").strip().lower()
+    return pinned if pinned in ("numpy", "numba") else None
+
+
+def _buy(family: str, warm: bool) -> None:
+    """The family's compiled kernels are this process's from now on; a first compile here is announced."""
+    _loaded.add(family)
+    if not warm and family not in _announced:
+        import logging
+
+        _announced.add(family)
+        logging.getLogger("rigidspin").warning(
+            "compiling rigidspin's %s kernels once (about %.0f s; later processes load them from numba's cache in "
+            "about %.1f s; `rigidspin compile` does it ahead of time, %s=numpy never compiles)", family,
+            COMPILE_SECONDS, LOAD_SECONDS, ENGINE_ENV)
+
+
+def _rent_or_buy(family: str, spent: float) -> str:
+    """The rule of "auto" for ``spent`` seconds of numpy work in ``family`` (this call's included): "numba"
+    (bought, see :func:`_buy`) or "numpy". A warm cache is bought once the work reaches LOAD_SECONDS. A cold
+    one is compiled in a background process once the work reaches LOAD_SECONDS (numpy meanwhile, the compiled
+    kernels once it is done), or here once it reaches COMPILE_SECONDS where no background compile runs."""
+    warm = _warm.get(family)
+    if warm is None:
+        warm = _warm[family] = _cache_warm(family)  # once per process (a directory listing)
+    if not warm and _background_state(family) == "done":
+        warm = True
+    if warm:
+        if spent >= LOAD_SECONDS:
+            _buy(family, True)
+            return "numba"
+        return "numpy"
+    if family in _compiling:  # running: its kernels are seconds away, and compiling here too would not be faster
+        return "numpy"
+    if spent >= COMPILE_SECONDS:
+        _buy(family, False)
+        return "numba"
+    if spent >= LOAD_SECONDS:
+        compile_in_background(family)
+    return "numpy"
 
 
 def resolve_engine(engine: str, family: str | None = None, work: float = 0.0) -> str:
@@ -107,20 +295,21 @@ def resolve_engine(engine: str, family: str | None = None, work: float = 0.0) ->
     installed (ImportError otherwise); "numpy" is always available.
 
     "auto" is ``$RIGIDSPIN_ENGINE`` where that is set ("numpy" or "numba"), "numpy" where numba
-    does not import, and otherwise, for a call that names its kernel ``family`` and the seconds
-    its numpy path would take (``work``, an estimate), the rent-or-buy rule: the numpy path until
-    the numpy work of this process in that family (this call's included) reaches what the
-    compiled kernels cost to get (LOAD_SECONDS from a warm cache, COMPILE_SECONDS for a first
-    compile), then the compiled kernels for the rest of the process. So a one-off solve never
-    waits for a compile or a cache load it would not earn back (its numpy path takes milliseconds),
-    a large batch compiles at once (announced on the ``rigidspin`` logger, printed to stderr where
-    no handler is set up, with its expected duration), and a long loop of small solves switches
-    after a bounded detour: the total never exceeds twice what the better choice in hindsight
-    would have cost. Without ``family`` (legacy callers), and inside :func:`pinned_auto` (the
-    blocks of a batch: the same bits in every process), "auto" is "numba" where numba imports.
+    does not import, the caller's engine inside :func:`pinned_auto` (the blocks of a batch: the
+    same bits in every process), and otherwise, for a call that names its kernel ``family`` and
+    the seconds its numpy path would take (``work``, an estimate), the rent-or-buy rule: the numpy
+    path until the numpy work of this process in that family (this call's included) reaches what
+    the compiled kernels cost to get, then the compiled kernels for the rest of the process. From a
+    warm cache that cost is LOAD_SECONDS. Without one, the family is compiled in a background
+    process once the work reaches LOAD_SECONDS (:func:`compile_in_background`, announced on the
+    ``rigidspin`` logger, printed to stderr where no handler is set up, with its expected
+    duration) while this process goes on with the numpy path, and loaded when it is done; where
+    no background compile can run (``RIGIDSPIN_BACKGROUND_COMPILE=0``), it is compiled here once
+    the work reaches COMPILE_SECONDS (announced too). So a one-off solve never waits for a compile
+    or a cache load it would not earn back (its numpy path takes milliseconds), and the total never
+    exceeds about twice what the better choice in hindsight would have cost. Without ``family``
+    (legacy callers) "auto" is "numba" where numba imports.
     """
-    import os
-
     if engine not in ("auto", "numpy", "numba"):
         raise ValueError(f"engine must be 'auto', 'numpy' or 'numba', got {engine!r}")
     if engine == "numpy":
@@ -131,27 +320,59 @@ def resolve_engine(engine: str, family: str | None = None, work: float = 0.0) ->
         return "numpy"
     if engine == "numba":
         return engine
-    pinned = os.environ.get(ENGINE_ENV, "").strip().lower()
-    if pinned in ("numpy", "numba"):
-        return pinned
+    env = _auto_pin()
+    if env is not None:
+        return env
+    block = getattr(_pinned, "on", None)
+    if block is not None:
+        if block == "numba" and family is not None and family not in _loaded:
+            if _warm.get(family) is None:
+                _warm[family] = _cache_warm(family)
+            _buy(family, _warm[family])  # a worker process's first compile is announced too
+        return block
     if family is None or family in _loaded:
         return "numba"
-    warm = _warm.get(family)
-    if warm is None:
-        warm = _warm[family] = _cache_warm(family)  # once per process (a directory listing)
     spent = _spent.get(family, 0.0) + float(work)
-    if spent < (LOAD_SECONDS if warm else COMPILE_SECONDS) and not getattr(_pinned, "on", False):
+    got = _rent_or_buy(family, spent)
+    if got == "numpy":
         _spent[family] = spent
-        return "numpy"
-    _loaded.add(family)
-    if not warm and family not in _announced:
-        import logging
+    return got
 
-        _announced.add(family)
-        logging.getLogger("rigidspin").warning(
-            "compiling rigidspin's %s kernels once (about %.0f s; later processes load them from numba's cache in "
-            "about %.1f s; %s=numpy never compiles)", family, COMPILE_SECONDS, LOAD_SECONDS, ENGINE_ENV)
-    return "numba"
+
+def batch_engine(families, work: float) -> str:
+    """The engine ("numpy" or "numba") of a whole solve_batch / disperse call, chosen once by the caller for
+    every block (:func:`pinned_auto`), from the kernel ``families`` the call's method uses and ``work``, the
+    seconds its numpy path would take (:func:`numpy_work`): ``$RIGIDSPIN_ENGINE`` where set; "numba" where the
+    families are loaded in this process already; otherwise the rent-or-buy rule of :func:`resolve_engine` for the
+    call alone (numba where the call's numpy work pays for loading or compiling the kernels it still needs,
+    the numpy path otherwise, a cold family compiled in the background for the calls after it). No family
+    (numerical integration only): "numpy"."""
+    fams = [f for f in families if f in FAMILIES]
+    pin = _auto_pin()
+    if not fams or not _numba_importable():
+        return "numpy" if pin is None or not _numba_importable() else pin
+    if pin is not None:
+        return pin
+    need = [f for f in fams if f not in _loaded]
+    if not need:
+        return "numba"
+    for f in need:
+        if _warm.get(f) is None:
+            _warm[f] = _cache_warm(f)
+        if not _warm[f] and _background_state(f) == "done":
+            _warm[f] = True
+    cold = [f for f in need if not _warm[f]]
+    cost = LOAD_SECONDS if not cold else COMPILE_SECONDS
+    if cold and any(f in _compiling for f in cold):
+        return "numpy"  # seconds from ready: the next call takes them
+    if work >= cost:
+        for f in need:
+            _buy(f, bool(_warm[f]))
+        return "numba"
+    if work >= 0.1 * LOAD_SECONDS:  # a batch of any size: the next ones are likely to pay for the kernels
+        for f in cold:
+            compile_in_background(f)
+    return "numpy"
 
 
 #: One threaded (numba ``parallel=True``) kernel at a time, across every compiled module: numba's
