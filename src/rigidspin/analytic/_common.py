@@ -150,6 +150,8 @@ def _lock_alive(family: str) -> bool:
         return False
     if age > LOCK_STALE_SECONDS or pid <= 0:
         return False
+    if os.name == "nt":  # os.kill(pid, 0) would terminate it there: the lock's age decides
+        return True
     try:
         os.kill(pid, 0)
     except ProcessLookupError:
