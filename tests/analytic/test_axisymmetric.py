@@ -530,3 +530,36 @@ def test_solve_axisymmetric_dispatch():
     assert name == "sphere" and rotation_angle_between(R, ref.R_NB).max() <= 1e-11
     with pytest.raises(ValueError, match="matches none"):
         ax.solve_axisymmetric(t, (I, I, I3), w0, torque=[0.1, 0.0, 0.2])
+
+
+def test_compiled_engine_equals_numpy_path():
+    """engine="numba" (the compiled virtual sphere and body step, _spherical_nb.body_from_sphere) against the
+    numpy reference over a seeded sweep of bodies, rates (1e-3..10 rad/s), torques (1e-4..10 N m) and horizons
+    (1..1e5 s), every theorem: omega to 1e-15 of max |omega| (the phase is formed by the same double-double
+    operations), attitude to 3e-14 rad + 1e-16 x the angle turned (cos, sin and the sphere kernel's rounding;
+    measured at most 2.2e-14 rad); a phase past 2**52 rad gives the numpy path's message on both engines."""
+    pytest.importorskip("numba")
+    rng = np.random.default_rng(2026)
+    for _ in range(40):
+        I = 10.0 ** rng.uniform(-1, 3)
+        I3 = I * 10.0 ** rng.uniform(-0.3, 0.3)
+        w0 = rng.normal(size=3) * 10.0 ** rng.uniform(-3, 1)
+        T = 10.0 ** rng.uniform(0, 5)
+        t = np.linspace(0.0, T, 17)
+        R0 = random_rotation(rng)
+        M = 10.0 ** rng.uniform(-4, 1)
+        for fn, args in ((ax.theorem2, (I, I3, M * rng.choice([-1.0, 1.0]), w0)),
+                         (ax.theorem3, (I, I3, M, rng.uniform(-3, 3), w0)),
+                         (ax.theorem4, (I, I3, M, -M / 2, np.r_[w0[:2], 0.0])),
+                         (ax.theorem5, (I, I3, w0))):
+            oa, Ra = fn(t, *args, R0=R0, engine="numba")
+            ob, Rb = fn(t, *args, R0=R0, engine="numpy")
+            scale = np.abs(ob).max()
+            assert np.abs(oa - ob).max() <= 1e-15 * scale, fn.__name__
+            turned = np.linalg.norm(ob, axis=1).max() * T
+            assert rotation_angle_between(Ra, Rb).max() <= 3e-14 * RAD + 1e-16 * turned, fn.__name__
+    for engine in ("numba", "numpy"):
+        with pytest.raises(ValueError, match="exceeds 2\\*\\*52"):
+            ax.theorem2([0.0, 1e9], 3.0, 2.0, 1.0, [0.1, 0.2, 3.0], engine=engine)
+        with pytest.raises(ValueError, match="exceeds 2\\*\\*52"):
+            ax.theorem5([0.0, 1e17], 3.0, 2.0, [0.1, 0.2, 3.0], engine=engine)

@@ -238,3 +238,32 @@ def test_origin_and_arg_gamma_equal_numpy():
         ka, kb, kna, knb = nb._origin(mu[j], ml[j])
         assert abs(ka - a[j]) <= 4e-16 and abs(kb - b[j]) <= 4e-16, mu[j]
         assert abs(kna - na[j]) <= 4e-16 and abs(knb - nbc[j]) <= 4e-16, mu[j]
+
+
+@pytest.mark.parametrize("n", [1, 7])
+def test_single_case_route_is_bitwise_the_batch_of_one(n):
+    """A single solve's compiled route (nb.attitude_one: set-up, W_chi and finish in one serial call) gives
+    attitude_batch's result for that case bit for bit, and None exactly where the batch leaves the case to the
+    numpy path (not covered: torque-free, rate along the torque, k >= 10, bad inputs) or flags its phase."""
+    rng = np.random.default_rng(70 + n)
+    t = np.array([40.0]) if n == 1 else np.linspace(0.0, 40.0, n)
+    R0 = rigidspin.rotations.dcm_from_quaternion(rng.normal(size=4) / 2.0)
+    cases = []
+    for _ in range(60):
+        w0 = rng.normal(size=3) * 10.0 ** rng.uniform(-3, 1)
+        m = rng.normal(size=3) * 10.0 ** rng.uniform(-6, 0)
+        cases.append((w0, m, 10.0 ** rng.uniform(-1, 3)))
+    w = rng.normal(size=3)
+    cases += [(w, np.zeros(3), 1.0), (w, 3.0 * w, 2.0), (np.array([1e12, 0, 0]), np.array([0, 1e-3, 0]), 1.0),
+              (np.array([0.0, 1e-20, 0.0]), np.array([0.0, 0.0, 1e3]), 1.0), (w, w[::-1] * 1e-30, 1.0)]
+    seen = set()
+    for w0, m, I in cases:
+        Rb, covered, bad = nb.attitude_batch(t, w0[None], m[None], np.array([I]), R0)
+        R1 = nb.attitude_one(t, w0, m, I, R0)
+        if covered[0] and not bad[0]:
+            assert R1 is not None and R1.tobytes() == Rb[0].tobytes()
+            seen.add("computed")
+        else:
+            assert R1 is None
+            seen.add("flagged" if covered[0] else "not covered")
+    assert {"computed", "not covered"} <= seen

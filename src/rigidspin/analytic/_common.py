@@ -34,7 +34,15 @@ def kernel_array(a, dtype=np.float64) -> NDArray:
     had 9 specialisations (about 10 s of compiling each) from the same call with read-only and writeable
     inputs mixed. A copy where one is needed (read-only, strided or another dtype) keeps it to one; the
     values are unchanged."""
+    if type(a) is np.ndarray and a.dtype is _DTYPES.get(dtype):  # already fit: as is (np.require costs 2 us)
+        fl = a.flags
+        if fl.c_contiguous and fl.writeable and fl.aligned:
+            return a
     return np.require(a, dtype=dtype, requirements=("C", "A", "W"))
+
+
+_DTYPES = {d: np.dtype(d) for d in (np.float64, np.int64, np.int32, np.complex128, np.bool_, float, int, complex,
+                                     bool)}
 
 
 #: Environment variable that pins what ``engine="auto"`` means: "numpy" or "numba" (unset: the policy below).

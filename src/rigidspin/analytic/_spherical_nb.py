@@ -655,6 +655,37 @@ def _finish_all(W, phi, RKB, R0m, bad, R):
             _finish_one(W[i], phi[i], RKB[i], R0m, R[i])
 
 
+@njit(cache=True)
+def _single(t1, w0, m, I, tmax2, R0m, R):
+    """:func:`attitude_batch` of one case in one serial call (set-up, W_chi, finish: the same functions, so the
+    same bits): 0 computed into ``R`` (N, 3, 3), 1 not covered (the numpy path's), 2 an unresolvable phase."""
+    par = np.zeros(8)
+    RKB = np.zeros((3, 3))
+    if not _setup_one(w0, m, I, tmax2, par, RKB):
+        return 1
+    N = t1.size
+    W = np.empty((1, N, 2, 2), np.complex128)
+    bad = np.zeros(1, np.bool_)
+    s = _scratch(t1)
+    _one(0, t1, par[0:1], par[1:2], par[2:3], par[3:4], par[4:5], par[5:6], par[6:7], W, bad, *s)
+    if bad[0]:
+        return 2
+    _finish_one(W[0], par[7], RKB, R0m, R)
+    return 0
+
+
+def attitude_one(t1, w0, m, I, R0m):
+    """:func:`attitude_batch` of one case (``w0``, ``m`` (3,), ``I`` a float) without its per-batch set-up and
+    threaded launches (a single solve's fixed cost): R_NB (N, 3, 3), or None where the route does not cover the
+    case or its phase is unresolvable (the numpy path then gives the result or the message)."""
+    t1 = kernel_array(t1, dtype=np.float64)
+    R = np.empty((t1.size, 3, 3))
+    tmax2 = float(np.max(t1 * t1, initial=0.0))
+    code = _single(t1, kernel_array(w0, dtype=np.float64), kernel_array(m, dtype=np.float64), float(I), tmax2,
+                   kernel_array(R0m, dtype=np.float64), R)
+    return R if code == 0 else None
+
+
 def attitude_batch(t1, w0, m, I, R0m):
     """spherical._attitude_batch's k < 10 route for the cases it covers, compiled end to end.
 
@@ -700,3 +731,60 @@ def attitude_batch(t1, w0, m, I, R0m):
         R[c] = Rc
         bad[c] = b
     return R, covered, bad
+
+
+# ---------------------------------------------------------------------------
+# axisymmetric.theorem2/3/5's step from the virtual sphere S to the body (Romano Eqs. 36-37 with the phase f of
+# Eqs. 41/46, 50-52, 60), compiled for a single solve: the same double-double operations in the same order as the
+# numpy path (eft.two_prod, dd_add, dd_mul, reduce_2pi), so the phase is the same to the last bit; cos, sin and
+# the 3x3 product agree with numpy's to round-off
+# ---------------------------------------------------------------------------
+
+
+@njit(cache=True)
+def _body_kernel(tt, quad, ah, al, bh, bl, kh, kl, p0, u1, q0, u2, r0, rd, R_NS, omega, R):
+    """``quad``: f = k (a t + b t^2) with ``a`` a double (Theorem 2: dd_add(two_prod(a, t), dd_mul(b,
+    two_prod(t, t))), then dd_mul(k, .)); else f = (ah, al) t (dd_mul((ah, al), (t, 0)): Theorems 3 and 5).
+    pbar = p0 + u1 t, qbar = q0 + u2 t, r = r0 + rd t. False where a phase is 2**52 rad or more."""
+    for j in range(tt.size):
+        t = tt[j]
+        if quad:
+            gh, gl = _two_prod(ah, t)
+            th, tl = _two_prod(t, t)
+            sh, sl = _dd_mul(bh, bl, th, tl)
+            gh, gl = _dd_add(gh, gl, sh, sl)
+            fh, fl = _dd_mul(kh, kl, gh, gl)
+        else:
+            fh, fl = _dd_mul(ah, al, t, 0.0)
+        f = _reduce_2pi(fh, fl)
+        if not math.isfinite(f):
+            return False
+        c, s = math.cos(f), math.sin(f)
+        pb = p0 + u1 * t
+        qb = q0 + u2 * t
+        omega[j, 0] = c * pb + s * qb
+        omega[j, 1] = -s * pb + c * qb
+        omega[j, 2] = r0 + rd * t
+        for a in range(3):  # R_NS rot_z(f), rot_z = [[c, -s, 0], [s, c, 0], [0, 0, 1]]
+            x, y = R_NS[j, a, 0], R_NS[j, a, 1]
+            R[j, a, 0] = x * c + y * s
+            R[j, a, 1] = -x * s + y * c
+            R[j, a, 2] = R_NS[j, a, 2]
+    return True
+
+
+def body_from_sphere(tt, R_NS, *, p0, q0, r0, u1=0.0, u2=0.0, rd=0.0, a=(0.0, 0.0), b=None, k=None):
+    """omega (N, 3) and R_NB (N, 3, 3) of axisymmetric._body_from_sphere with the phase formed inside; None
+    where a phase is 2**52 rad or more (the numpy path then gives its message). ``b`` and ``k`` (double-double
+    pairs) given: Theorem 2's f = k (a t + b t^2) with ``a`` a double; else f = a t with ``a`` a pair."""
+    tt = kernel_array(tt, dtype=np.float64)
+    N = tt.size
+    omega = np.empty((N, 3))
+    R = np.empty((N, 3, 3))
+    quad = b is not None
+    ah, al = (float(a), 0.0) if quad else (float(a[0]), float(a[1]))
+    bh, bl = (float(b[0]), float(b[1])) if quad else (0.0, 0.0)
+    kh, kl = (float(k[0]), float(k[1])) if quad else (0.0, 0.0)
+    ok = _body_kernel(tt, quad, ah, al, bh, bl, kh, kl, float(p0), float(u1), float(q0), float(u2), float(r0),
+                      float(rd), kernel_array(R_NS, dtype=np.float64), omega, R)
+    return (omega, R) if ok else None

@@ -51,7 +51,7 @@ from ..rotations import axis_angle_dcm, orthonormality_error
 from ..special.eft import dd_add, dd_div, dd_mul, dd_sqrt, reduce_2pi
 from ..special.eft import two_prod as _two_prod
 from ..special.eft import two_sum as _two_sum
-from ._common import as_times
+from ._common import as_times, numpy_work, resolve_engine
 
 __all__ = [
     "theorem2",
@@ -115,17 +115,6 @@ def _out(omega, R, scalar):
     return omega, R
 
 
-def _rot_z(c, s):
-    """``rot_z(f)`` from ``c = cos f``, ``s = sin f``: the active rotation ``R_SB``."""
-    R = np.zeros(c.shape + (3, 3))
-    R[..., 0, 0] = c
-    R[..., 0, 1] = -s
-    R[..., 1, 0] = s
-    R[..., 1, 1] = c
-    R[..., 2, 2] = 1.0
-    return R
-
-
 def _spin_ratio(I, I3):
     """``(I - I3)/I`` in double-double: ``omega_e = (I - I3)/I r`` (Romano Eq. 51)."""
     return dd_div(_two_sum(I, -I3), _dd(I))
@@ -140,16 +129,41 @@ def _body_from_sphere(f_red, pbar, qbar, r, R_NS):
     """
     c, s = np.cos(f_red), np.sin(f_red)
     omega = np.stack([c * pbar + s * qbar, -s * pbar + c * qbar, r], axis=-1)
-    R_NB = R_NS @ _rot_z(c, s)
+    # R_NS rot_z(f) by its columns (rot_z = [[c, -s, 0], [s, c, 0], [0, 0, 1]]): the compiled body step's
+    # operations in its order, so both engines and the batch give the same bits (a matmul may go through BLAS,
+    # whose fused multiply-adds round differently)
+    R_NS = np.asarray(R_NS)
+    x, y = R_NS[..., 0], R_NS[..., 1]
+    c, s = c[..., None], s[..., None]
+    R_NB = np.stack([x * c + y * s, -x * s + y * c, np.broadcast_to(R_NS[..., 2], x.shape)], axis=-1)
     return omega, R_NB
 
 
-def _sphere(t, omega_s0, omega_s_dot, R0):
+def _sphere(t, omega_s0, omega_s_dot, R0, engine="auto"):
     """Virtual-sphere kinematics ``dR_NS/dt = R_NS Omega(omega_s0 + omega_s_dot t)``."""
     from .spherical import sphere_attitude  # Romano Sec. 3, Theorem 1 / Corollary 2
 
-    R = np.asarray(sphere_attitude(t, omega_s0, omega_s_dot, R0=R0), dtype=float)
+    R = np.asarray(sphere_attitude(t, omega_s0, omega_s_dot, R0=R0, engine=engine), dtype=float)
     return R.reshape(t.shape + (3, 3))
+
+
+def _engine(engine, tt):
+    """``engine`` resolved once for a theorem's whole evaluation (its sphere and its body step), as
+    :func:`._common.resolve_engine` chooses for the "spherical" family."""
+    return resolve_engine(engine, "spherical", numpy_work("spherical", times=tt.size))
+
+
+def _body(engine, f_red, pbar, qbar, r, R_NS, tt, **phase):
+    """:func:`_body_from_sphere` with the phase ``f`` formed and reduced first (``f_red()``, the numpy path),
+    or both in the compiled kernel (:func:`._spherical_nb.body_from_sphere`, ``phase`` its arguments) on
+    engine "numba" where its phase stays below 2**52 rad (the numpy path gives the message otherwise)."""
+    if engine == "numba" and tt.size:
+        from ._spherical_nb import body_from_sphere
+
+        out = body_from_sphere(tt, R_NS, **phase)
+        if out is not None:
+            return out
+    return _body_from_sphere(f_red(), pbar(), qbar(), r(), R_NS)
 
 
 # ---------------------------------------------------------------------------
@@ -164,6 +178,8 @@ def theorem2(
     M3: float,
     omega0: ArrayLike,
     R0: ArrayLike | None = None,
+    *,
+    engine: str = "auto",
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Romano's Theorem 2: constant torque along the symmetry axis, any ``omega0``.
 
@@ -181,6 +197,9 @@ def theorem2(
         Initial body rate ``[p0, q0, r0]``, rad/s, body components.
     R0 : array_like, shape (3, 3), optional
         Initial attitude ``R_NB(0)`` (body to inertial); identity by default.
+    engine : {"auto", "numpy", "numba"}, optional
+        "numpy": the reference; "numba": the compiled virtual-sphere kernel and body step (equal to the
+        numpy path to round-off, tested); "auto" (default): as :func:`._common.resolve_engine` chooses.
 
     Returns
     -------
@@ -194,20 +213,23 @@ def theorem2(
     M3 = float(M3)
     p0, q0, r0 = _omega0(omega0)
     R0 = _rot0(R0)
+    eng = _engine(engine, tt)
     U3 = M3 / I  # Romano Eq. 44: U_3 = m_3 / I
     # Romano Eq. 32: S omega_SN(0) = [p0, q0, I3/I r0]; Eq. 44: rbar = I3/I r0 + U3 t
     omega_s0 = np.array([p0, q0, I3 / I * r0])
-    R_NS = _sphere(tt, omega_s0, np.array([0.0, 0.0, U3]), R0)  # Eq. 35 via Corollary 2
+    R_NS = _sphere(tt, omega_s0, np.array([0.0, 0.0, U3]), R0, eng)  # Eq. 35 via Corollary 2
     # Romano Eq. 41 / 46: f = A (I3/I r0 t + U3/2 t^2), A = (I - I3)/I3,
     # written f = (I - I3)/I (r0 t + m3/(2 I3) t^2), evaluated in double-double.
     k = _spin_ratio(I, I3)
     half_m3_over_I3 = dd_div(_dd(M3), _dd(2.0 * I3))
-    g = dd_add(_two_prod(r0, tt), dd_mul(half_m3_over_I3, _two_prod(tt, tt)))
-    f = dd_mul(k, g)
-    f_red = reduce_2pi(*f)
+
+    def f_red():
+        g = dd_add(_two_prod(r0, tt), dd_mul(half_m3_over_I3, _two_prod(tt, tt)))
+        return reduce_2pi(*dd_mul(k, g))
+
     # Romano Eq. 39: r = r0 + I/I3 U3 t = r0 + M3/I3 t; (pbar, qbar) = (p0, q0) (Eq. 44)
-    r = r0 + (M3 / I3) * tt
-    omega, R = _body_from_sphere(f_red, p0, q0, r, R_NS)
+    omega, R = _body(eng, f_red, lambda: p0, lambda: q0, lambda: r0 + (M3 / I3) * tt, R_NS, tt,
+                     p0=p0, q0=q0, r0=r0, rd=M3 / I3, a=r0, b=half_m3_over_I3, k=k)
     return _out(omega, R, scalar)
 
 
@@ -229,6 +251,8 @@ def theorem3(
     phase: float,
     omega0: ArrayLike,
     R0: ArrayLike | None = None,
+    *,
+    engine: str = "auto",
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Romano's Theorem 3: transverse torque turning about the symmetry axis.
 
@@ -254,6 +278,9 @@ def theorem3(
         Initial body rate ``[p0, q0, r0]``, rad/s.
     R0 : array_like, shape (3, 3), optional
         Initial attitude ``R_NB(0)``, body to inertial.
+    engine : {"auto", "numpy", "numba"}, optional
+        "numpy": the reference; "numba": the compiled virtual-sphere kernel and body step (equal to the
+        numpy path to round-off, tested); "auto" (default): as :func:`._common.resolve_engine` chooses.
 
     Returns
     -------
@@ -276,14 +303,14 @@ def theorem3(
     # arbitrary constant torque direction is inside sphere_attitude (it replaces
     # the fixed R_SK of Eq. 49, which is the case phase = 0).
     omega_s0 = np.array([p0, q0, I3 / I * r0])
-    R_NS = _sphere(tt, omega_s0, np.array([u1, u2, 0.0]), R0)
+    eng = _engine(engine, tt)
+    R_NS = _sphere(tt, omega_s0, np.array([u1, u2, 0.0]), R0, eng)
     # Romano Eq. 50-52: f = omega_e t, omega_e = (I - I3)/I r0 (double-double)
     omega_e = dd_mul(_spin_ratio(I, I3), _dd(r0))
-    f_red = reduce_2pi(*dd_mul(omega_e, (tt, np.zeros_like(tt))))
-    pbar = p0 + u1 * tt
-    qbar = q0 + u2 * tt
-    # Romano Eq. 47: r = r0
-    omega, R = _body_from_sphere(f_red, pbar, qbar, np.full_like(tt, r0), R_NS)
+    # Romano Eq. 47: r = r0; pbar = p0 + u1 t, qbar = q0 + u2 t
+    omega, R = _body(eng, lambda: reduce_2pi(*dd_mul(omega_e, (tt, np.zeros_like(tt)))), lambda: p0 + u1 * tt,
+                     lambda: q0 + u2 * tt, lambda: np.full_like(tt, r0), R_NS, tt,
+                     p0=p0, q0=q0, r0=r0, u1=u1, u2=u2, a=omega_e)
     return _out(omega, R, scalar)
 
 
@@ -295,6 +322,8 @@ def theorem4(
     M2: float,
     omega0: ArrayLike,
     R0: ArrayLike | None = None,
+    *,
+    engine: str = "auto",
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Romano's Theorem 4: body-fixed transverse torque with ``r0 = 0``.
 
@@ -316,6 +345,9 @@ def theorem4(
         Initial body rate ``[p0, q0, r0]``, rad/s, with ``r0 == 0`` exactly.
     R0 : array_like, shape (3, 3), optional
         Initial attitude ``R_NB(0)``, body to inertial.
+    engine : {"auto", "numpy", "numba"}, optional
+        "numpy": the reference; "numba": the compiled virtual-sphere kernel and body step (equal to the
+        numpy path to round-off, tested); "auto" (default): as :func:`._common.resolve_engine` chooses.
 
     Returns
     -------
@@ -347,7 +379,7 @@ def theorem4(
     w_dot = np.array([M1 / I, M2 / I, 0.0])
     omega = w0[None, :] + w_dot[None, :] * tt[:, None]
     # Romano Eq. 57: R_BN = R_SN; Eq. 32 with r0 = 0: S omega_SN(0) = omega0
-    R = _sphere(tt, w0, w_dot, R0)
+    R = _sphere(tt, w0, w_dot, R0, engine)
     return _out(omega, R, scalar)
 
 
@@ -357,6 +389,8 @@ def theorem5(
     I3: float,
     omega0: ArrayLike,
     R0: ArrayLike | None = None,
+    *,
+    engine: str = "auto",
 ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
     """Romano's Theorem 5: torque-free axisymmetric body (regular precession).
 
@@ -374,6 +408,9 @@ def theorem5(
         Initial body rate ``[p0, q0, r0]``, rad/s.
     R0 : array_like, shape (3, 3), optional
         Initial attitude ``R_NB(0)``, body to inertial.
+    engine : {"auto", "numpy", "numba"}, optional
+        "numpy": the reference; "numba": the compiled virtual-sphere kernel and body step (equal to the
+        numpy path to round-off, tested); "auto" (default): as :func:`._common.resolve_engine` chooses.
 
     Returns
     -------
@@ -403,8 +440,8 @@ def theorem5(
         R_NS = np.broadcast_to(R0, tt.shape + (3, 3))
     # Romano Eq. 58 / 60: omega_e = (I - I3)/I r0, f = omega_e t (double-double)
     omega_e = dd_mul(_spin_ratio(I, I3), _dd(r0))
-    f_red = reduce_2pi(*dd_mul(omega_e, (tt, zero)))
-    omega, R = _body_from_sphere(f_red, p0, q0, np.full_like(tt, r0), R_NS)
+    omega, R = _body(_engine(engine, tt), lambda: reduce_2pi(*dd_mul(omega_e, (tt, zero))), lambda: p0,
+                     lambda: q0, lambda: np.full_like(tt, r0), R_NS, tt, p0=p0, q0=q0, r0=r0, a=omega_e)
     return _out(omega, R, scalar)
 
 

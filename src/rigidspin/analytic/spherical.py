@@ -831,12 +831,11 @@ def _attitude_engine(t1, w0, m, I, R0m, engine):
     path's double-double arithmetic on small arrays) where it covers the case and no phase is refused;
     everything else (k >= 10, torque-free or parallel spin, a refusal and its message) is :func:`_attitude`'s."""
     if t1.size and _engine(engine, numpy_work("spherical", times=t1.size)) == "numba":
-        from ._spherical_nb import attitude_batch
+        from ._spherical_nb import attitude_one
 
-        R, covered, bad = attitude_batch(t1, w0[None, :], np.asarray(m, dtype=float)[None, :], np.array([float(I)]),
-                                         R0m)
-        if covered[0] and not bad[0]:
-            return R[0]
+        R = attitude_one(t1, w0, np.asarray(m, dtype=float), float(I), R0m)  # attitude_batch of one case
+        if R is not None:
+            return R
     return _attitude(t1, w0, m, I, R0m)
 
 
