@@ -547,3 +547,39 @@ def test_cumulative_simpson_is_scipys():
         nb._cum_simpson(y, out)
         ref = cumulative_simpson(y, dx=1.0, initial=0.0)
         assert np.abs(out - ref).max() <= 4e-16 * np.abs(ref).max() * n, n
+
+
+def test_estimates_on_the_output_grid():
+    """Where the output times are a uniform grid from 0 with n..2n points (n: the estimates' own grid), both
+    engines integrate on them (the compiled one from the model the caller already has: the same values as
+    evaluating it again); the estimates equal the numpy path's to round-off, and those on the estimates' own
+    grid (3 points per radian of nutation, linearly interpolated to the output times: measured within 4.4e-3
+    of the largest, here held to 1e-2) where they differ by that interpolation; a non-uniform set of times
+    keeps the own grid."""
+    rng = np.random.default_rng(23)
+    T, I, M, w0, f, m, e0, v0 = _sweep(rng, 12)
+    used = 0
+    for k in range(len(T)):
+        P, _, _ = thrusting._params_arr(I[k], M[k], w0[k])
+        n = thrusting._grid_size(np.array([T[k]]), P)
+        if n > 20_000:
+            continue
+        t = np.linspace(0.0, T[k], int(1.5 * n))
+        assert thrusting._output_grid(t, n) is t
+        r = nb.trajectory(t, I[k], M[k], w0[k], e0[k], f[k], m[k], v0[k])
+        if r is None:
+            continue
+        used += 1
+        att, vel = thrusting.error_estimates(t, I[k], M[k], w0[k], e0[k], f[k], m[k], engine="numba",
+                                             model=r[:2])
+        att1, vel1 = thrusting.error_estimates(t, I[k], M[k], w0[k], e0[k], f[k], m[k], engine="numba")
+        att0, vel0 = thrusting.error_estimates(t, I[k], M[k], w0[k], e0[k], f[k], m[k], engine="numpy")
+        assert np.abs(att - att1).max() <= 1e-14 * max(att1.max(), 1e-300), k
+        assert np.abs(vel - vel1).max() <= 1e-14 * max(vel1.max(), 1e-300), k
+        assert np.abs(att - att0).max() <= 1e-12 * max(att0.max(), 1e-300), k
+        assert np.abs(vel - vel0).max() <= 1e-12 * max(vel0.max(), 1e-300), k
+        own = thrusting.attitude_error_estimate(t, I[k], M[k], w0[k], e0[k], n_grid=n, engine="numpy")
+        assert np.abs(att0 - own).max() <= 1e-2 * max(own.max(), 1e-300), k
+    assert used >= 4
+    t = np.linspace(0.0, 10.0, 1000) ** 2
+    assert thrusting._output_grid(t, 257) is None and thrusting._output_grid(t[:200], 257) is None

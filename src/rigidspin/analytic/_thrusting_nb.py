@@ -1173,15 +1173,16 @@ def _drift_sums(pts, h, I, fm, has_v, eq85, drift, dv):
             dv[i, j] = tmp[i] * h
 
 
-def drift(g, inertia, torque, omega0, euler0, force=None, mass=None, *, vz: str = "full"):
+def drift(g, inertia, torque, omega0, euler0, force=None, mass=None, *, vz: str = "full", model=None):
     """``thrusting._vel_drift_arr`` (with a force) or ``_drift_arr`` for one case on its uniform estimate grid
     ``g`` (n,) from 0, compiled: ``(drift (n,), dv (n, 3) or None)``, or None where the kernel does not cover
-    a grid point (the caller then takes the numpy path)."""
+    a grid point (the caller then takes the numpy path). ``model``: :func:`trajectory`'s ``(omega,
+    euler312)`` at ``g`` where the caller has them (not evaluated again)."""
     g = kernel_array(np.asarray(g, dtype=float).reshape(-1))
     n = g.shape[0]
     if n < 3 or not g[1] > g[0]:
         return None
-    r = trajectory(g, inertia, torque, omega0, euler0)
+    r = model if model is not None else trajectory(g, inertia, torque, omega0, euler0)
     if r is None:
         return None
     pts = np.concatenate(r[:2], axis=1)

@@ -333,7 +333,8 @@ def _beck_attitude_velocity(case: Case):
     # |delta v| is a norm, the same in the frame N' of the angles and in N; both estimates from one grid
     att_est, vel_est = thrusting.error_estimates(case.t, case.inertia, M, case.omega0, e0,
                                                  None if vel is None else case.force_body, case.mass,
-                                                 vz=case.axial_velocity)
+                                                 vz=case.axial_velocity,
+                                                 model=None if r is None else (w_model, angles))
     if case.fresnel != "exact":
         # the estimates are those of the exact-Fresnel solution; Boersma's approximation (Beck & Longuski
         # Eqs. 58-61) adds its own difference to them (triangle inequality): a figure belongs to the variant

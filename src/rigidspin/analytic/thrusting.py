@@ -968,8 +968,12 @@ def error_estimates(
     *,
     vz: str = "full",
     engine: str = "auto",
+    model: tuple | None = None,
 ) -> tuple[NDArray[np.float64], NDArray[np.float64] | None]:
     """:func:`attitude_error_estimate` and (with a force) :func:`velocity_error_estimate` from one grid.
+
+    ``model``: the compiled kernel's ``(omega, euler312)`` at the times ``t`` (N, 3) each, where the caller has
+    them: on a grid of output times the estimates take (:func:`_output_grid`) they are not evaluated again.
 
     The velocity estimate integrates the attitude estimate's drift on the same grid, so both come
     from one evaluation of the model there: the same values as the two calls, at the cost of one.
@@ -980,20 +984,36 @@ def error_estimates(
         rad and m/s, shape (N,); ``velocity`` None without a force; NaN past the grid limit
         (``MAX_ESTIMATE_GRID``), as in the two functions.
     """
-    if force is None:
-        return attitude_error_estimate(t, inertia, torque, omega0, euler0, engine=engine), None
     tt, scalar = as_times(t)
+    if force is None and model is None:
+        return attitude_error_estimate(t, inertia, torque, omega0, euler0, engine=engine), None
     if np.any(tt < 0):
         raise ValueError("error estimates need times t >= 0")
-    m = _check_velocity_options("exact", vz, mass)
+    m = None if force is None else _check_velocity_options("exact", vz, mass)
     _params(inertia, torque, omega0)  # raises ValueError on bad input
-    att, vel = _estimates(tt, inertia, torque, omega0, euler0, force, m, None, vz, engine)
+    att, vel = _estimates(tt, inertia, torque, omega0, euler0, force, m, None, vz, engine, model)
     return (att[0], vel[0]) if scalar else (att, vel)
 
 
-def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str, engine: str):
+def _output_grid(tt, n: int):
+    """The output times as the estimates' grid where they can serve as it: uniform from 0 (to 8 ulp of the
+    last), increasing, with at least the ``n`` points the grid rule asks for (a finer grid integrates the same
+    rates more closely) and at most 2n (more would cost the numpy path more than its own grid). Then both
+    engines integrate on them (the compiled one without evaluating the model again, where the caller has it
+    at the output times) and interpolate nothing; else None."""
+    N = tt.shape[0]
+    if N < max(n, 3) or N > 2 * n or tt[0] != 0.0 or not tt[-1] > 0.0:
+        return None
+    g = tt[-1] * np.linspace(0.0, 1.0, N)
+    if np.max(np.abs(tt - g)) > 8.0 * np.finfo(float).eps * tt[-1]:
+        return None
+    return tt
+
+
+def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str, engine: str, model=None):
     """The attitude (N,) and, with a force, velocity (N,) error estimates at the times ``tt`` (inputs already
-    checked): one grid for both (:func:`_drift_one`), interpolated to the times."""
+    checked): one grid for both (:func:`_drift_one`; the output times themselves where :func:`_output_grid`
+    takes them, with ``model``, the compiled model at them, if given), interpolated to the times."""
     P, _bad, _msgs = _params_arr(inertia, torque, omega0)
     hi = np.array([float(tt.max()) if tt.size else 0.0])
     if n_grid is None and _grid_size(hi, P) > MAX_ESTIMATE_GRID:
@@ -1004,12 +1024,17 @@ def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str
         att = np.full(tt.shape, np.nan)
         vel = None if force is None else np.full(tt.shape, np.nan)
         if np.any(ok):
-            a, v = _estimates(tt[ok], inertia, torque, omega0, euler0, force, mass, None, vz, engine)
+            sub = None if model is None else (model[0][ok], model[1][ok])
+            a, v = _estimates(tt[ok], inertia, torque, omega0, euler0, force, mass, None, vz, engine, sub)
             att[ok] = a
             if vel is not None:
                 vel[ok] = v
         return att, vel
-    g, drift, dv = _drift_one(hi, P, inertia, torque, omega0, euler0, force, mass, n_grid, vz, engine)
+    grid = None if n_grid else _output_grid(tt, _grid_size(hi, P))
+    g, drift, dv = _drift_one(hi, P, inertia, torque, omega0, euler0, force, mass, n_grid, vz, engine, grid,
+                              None if grid is None else model)
+    if grid is not None:  # on the output times: nothing to interpolate
+        return np.abs(drift[0]), None if dv is None else np.linalg.norm(dv[0], axis=-1)
     att = np.abs(np.interp(tt, g[0], drift[0]))
     if dv is None:
         return att, None
@@ -1064,27 +1089,31 @@ def _grid_size(hi, P: _PArr) -> int:
     return _grid_points(phase.max() if phase.size else 0.0)
 
 
-def _drift_one(hi, P: _PArr, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str, engine: str):
+def _drift_one(hi, P: _PArr, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str, engine: str,
+               grid=None, model=None):
     """One case's estimate grid ``g`` (1, n), phi_z drift (1, n) and, with a force, velocity error (1, n, 3) or
     None: :func:`_drift_arr` / :func:`_vel_drift_arr`, from the compiled kernel (:func:`._thrusting_nb.drift`,
-    the same rates and rule, equal to round-off, tested) where ``engine`` and the case allow."""
-    n = int(n_grid) if n_grid else _grid_size(hi, P)
+    the same rates and rule, equal to round-off, tested) where ``engine`` and the case allow. ``grid``: the
+    grid itself (n,), uniform from 0 (else ``hi`` x linspace(0, 1, n)); ``model``: the compiled model's
+    ``(omega, euler312)`` on it, where the caller has them."""
+    n = grid.shape[0] if grid is not None else int(n_grid) if n_grid else _grid_size(hi, P)
     if resolve_engine(engine, "thrusting", numpy_work("thrusting", times=n)) == "numba":
         from . import _thrusting_nb
 
-        g = np.asarray(hi, dtype=float)[:, None] * np.linspace(0.0, 1.0, n)
-        r = _thrusting_nb.drift(g[0], inertia, torque, omega0, euler0, force, mass, vz=vz) \
+        g = grid[None, :] if grid is not None else np.asarray(hi, dtype=float)[:, None] * np.linspace(0.0, 1.0, n)
+        r = _thrusting_nb.drift(g[0], inertia, torque, omega0, euler0, force, mass, vz=vz, model=model) \
             if _thrusting_nb.available() else None
         if r is not None:
             return g, r[0][None], None if r[1] is None else r[1][None]
     if force is None:
-        g, drift = _drift_arr(hi, P, inertia, torque, omega0, euler0, n)
+        g, drift = _drift_arr(hi, P, inertia, torque, omega0, euler0, n, grid=grid)
         return g, drift, None
-    g, dv, drift, _c = _vel_drift_arr(hi, P, inertia, torque, omega0, euler0, force, np.array([float(mass)]), n, vz=vz)
+    g, dv, drift, _c = _vel_drift_arr(hi, P, inertia, torque, omega0, euler0, force, np.array([float(mass)]), n,
+                                      vz=vz, grid=grid)
     return g, drift, dv
 
 
-def _drift_arr(hi, P: _PArr, inertia, torque, omega0, euler0, n_grid=None, want_core=False):
+def _drift_arr(hi, P: _PArr, inertia, torque, omega0, euler0, n_grid=None, want_core=False, grid=None):
     """Grid (K, n) on [0, hi_k] and the first-order phi_z drift on it (see :func:`attitude_error_estimate`).
 
     Cumulative Simpson rule (3 points per radian of nutation phase, at least
@@ -1093,8 +1122,11 @@ def _drift_arr(hi, P: _PArr, inertia, torque, omega0, euler0, n_grid=None, want_
     from scipy.integrate import cumulative_simpson
 
     I = np.broadcast_to(np.asarray(inertia, dtype=float).reshape(-1, 3), (P.lam.shape[0], 3))
-    n = int(n_grid) if n_grid else _grid_size(hi, P)
-    g = np.asarray(hi, dtype=float)[:, None] * np.linspace(0.0, 1.0, n)
+    if grid is not None:  # one case's own uniform grid from 0 (its output times, _output_grid)
+        g = np.asarray(grid, dtype=float)[None, :]
+    else:
+        n = int(n_grid) if n_grid else _grid_size(hi, P)
+        g = np.asarray(hi, dtype=float)[:, None] * np.linspace(0.0, 1.0, n)
     c = _core_arr(g, P, omega0, euler0, "exact")
     w, _err = zero_order_batch(g, inertia, torque, omega0)
     ax, ay = c.phi.real, c.phi.imag
@@ -1107,12 +1139,12 @@ def _drift_arr(hi, P: _PArr, inertia, torque, omega0, euler0, n_grid=None, want_
     return (g, drift, c) if want_core else (g, drift)
 
 
-def _vel_drift_arr(hi, P: _PArr, inertia, torque, omega0, euler0, force, mass, n_grid=None, vz="full"):
+def _vel_drift_arr(hi, P: _PArr, inertia, torque, omega0, euler0, force, mass, n_grid=None, vz="full", grid=None):
     """Grid (K, n) and the first-order velocity error (K, n, 3) on it (see :func:`velocity_error_estimate`);
     ``vz`` the axial variant whose error it is (Eq. 84's linearised row, or Eq. 85's ``f_z/m``)."""
     from scipy.integrate import cumulative_simpson
 
-    g, drift, c = _drift_arr(hi, P, inertia, torque, omega0, euler0, n_grid, want_core=True)
+    g, drift, c = _drift_arr(hi, P, inertia, torque, omega0, euler0, n_grid, want_core=True, grid=grid)
     K = g.shape[0]
     fm = np.broadcast_to(np.asarray(force, dtype=float).reshape(-1, 3), (K, 3)) / np.broadcast_to(
         np.asarray(mass, dtype=float).reshape(-1), (K,))[:, None]
