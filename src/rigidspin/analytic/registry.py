@@ -36,10 +36,14 @@ _NO_VELOCITY = (
 #: (classification, reason none applies) of recent cases, keyed by their inputs' bytes: each of the five
 #: Romano solvers asks the same question of one case (``solve``'s method lookup, ``applicable_methods``)
 _VERDICTS: dict[tuple, tuple[str | None, str | None]] = {}
+_LAST_VERDICT: list = []  # [case, verdict] of the last case asked
 
 
 def _romano_verdict(case: Case) -> tuple[str | None, str | None]:
     """``axisymmetric.classify`` of the case and, where nothing applies, ``axisymmetric.why_not``."""
+    last = _LAST_VERDICT
+    if last and last[0] is case:  # the same (immutable) Case, asked by each Romano solver's applies in turn
+        return last[1]
     args = (case.inertia, case.torque_body, case.torque_rotating, case.omega0)
     key = tuple(None if a is None else (np.shape(a), np.asarray(a, dtype=float).tobytes()) for a in args)
     got = _VERDICTS.get(key)
@@ -49,6 +53,7 @@ def _romano_verdict(case: Case) -> tuple[str | None, str | None]:
         if len(_VERDICTS) >= 256:
             _VERDICTS.clear()
         got = _VERDICTS[key] = (kind, why)
+    _LAST_VERDICT[:] = [case, got]
     return got
 
 
