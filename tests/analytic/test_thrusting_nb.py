@@ -583,3 +583,16 @@ def test_estimates_on_the_output_grid():
     assert used >= 4
     t = np.linspace(0.0, 10.0, 1000) ** 2
     assert thrusting._output_grid(t, 257) is None and thrusting._output_grid(t[:200], 257) is None
+
+
+def test_compiled_dcm_from_euler312():
+    """The compiled 3-1-2 matrix (the zero order's attitude where its trajectory ran compiled) equals
+    rotations.dcm_from_euler312 to 2 ulp over angles up to 1e6 rad, and a non-contiguous angle column view."""
+    from rigidspin.rotations import dcm_from_euler312
+
+    rng = np.random.default_rng(31)
+    a = rng.normal(size=(2000, 3)) * 10.0 ** rng.uniform(-3, 6, size=(2000, 1))
+    R = nb.dcm_from_euler312(a)
+    assert np.abs(R - dcm_from_euler312(a)).max() <= 4.5e-16
+    wide = np.concatenate([a, a], axis=1)[:, 1:4]
+    assert np.abs(nb.dcm_from_euler312(wide) - dcm_from_euler312(wide)).max() <= 4.5e-16

@@ -1111,6 +1111,34 @@ def trajectory(t, inertia, torque, omega0, euler0, force=None, mass=None, v0=Non
     return out[:, 0:3], out[:, 3:6], (out[:, 6:9] if has_v else None)
 
 
+@_jit
+def _dcm312(a, R):
+    """rotations.dcm_from_euler312 of the rows of ``a`` (N, 3) into ``R`` (N, 3, 3): the same products in the
+    same order (Beck & Longuski Eq. 47)."""
+    for i in range(a.shape[0]):
+        cx, sx = math.cos(a[i, 0]), math.sin(a[i, 0])
+        cy, sy = math.cos(a[i, 1]), math.sin(a[i, 1])
+        cz, sz = math.cos(a[i, 2]), math.sin(a[i, 2])
+        sxsy, sxcy = sx * sy, sx * cy
+        R[i, 0, 0] = cz * cy - sz * sxsy
+        R[i, 0, 1] = -sz * cx
+        R[i, 0, 2] = cz * sy + sz * sxcy
+        R[i, 1, 0] = sz * cy + cz * sxsy
+        R[i, 1, 1] = cz * cx
+        R[i, 1, 2] = sz * sy - cz * sxcy
+        R[i, 2, 0] = -cx * sy
+        R[i, 2, 1] = sx
+        R[i, 2, 2] = cx * cy
+
+
+def dcm_from_euler312(angles):
+    """rotations.dcm_from_euler312 of (N, 3) angles, compiled (the same values to round-off: libm's cos and sin)."""
+    a = kernel_array(np.asarray(angles, dtype=float).reshape(-1, 3))
+    R = np.empty((a.shape[0], 3, 3))
+    _dcm312(a, R)
+    return R
+
+
 @_jit_inline
 def _cum_simpson(y, out):
     """``scipy.integrate.cumulative_simpson(y, dx=1.0, initial=0.0)`` for one row (n >= 3), in its own order:

@@ -332,8 +332,15 @@ def _beck_attitude_velocity(case: Case):
     big = float(np.max(np.abs(angles[:, 2]), initial=0.0))
     if not big < MAX_PHASE:
         raise ValueError(phase_error(big, "phi_z"))
-    R_NB = R_frame @ dcm_from_euler312(angles)  # Beck & Longuski Eq. 47
-    vel = None if vp is None else vp @ R_frame.T
+    if w_model is not None:  # the compiled path ran: its family is loaded
+        from ._thrusting_nb import dcm_from_euler312 as dcm312
+    else:
+        dcm312 = dcm_from_euler312
+    R_NB = dcm312(angles)  # Beck & Longuski Eq. 47
+    vel = vp
+    if not np.array_equal(R_frame, np.eye(3)):  # angles from a rotated frame N' (an identity: nothing to do)
+        R_NB = R_frame @ R_NB
+        vel = None if vp is None else vp @ R_frame.T
     warns = list(thrusting.small_angle_warnings(angles))
     # |delta v| is a norm, the same in the frame N' of the angles and in N; both estimates from one grid
     att_est, vel_est = thrusting.error_estimates(case.t, case.inertia, M, case.omega0, e0,
