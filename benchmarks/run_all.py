@@ -254,6 +254,24 @@ def horizon() -> None:
         f"{row[2] * 1e3:.0f} ms | not run | not run | |")
 
 
+def per_time() -> None:
+    """Cost per output time at N = 1e5 (issue 23: <= 3 us for the Galileo zero order with its error estimates,
+    <= 2 us for the sphere and Theorems 3 and 4): one solve of 1e5 times over each shipped example's horizon,
+    less the solve at one time (its fixed cost), over the times."""
+    say("\n### Cost per output time, N = 1e5 (each shipped example's horizon)\n")
+    say("| case | solve of 1e5 times | of 1 time | per output time |\n|---|---|---|---|")
+    for name, method in (("romano-sphere", "exact"), ("romano-theorem2", "exact"), ("romano-theorem3", "exact"),
+                         ("romano-theorem4", "exact"), ("romano-theorem5", "exact"), ("tumbling-asteroid", "exact"),
+                         ("galileo-spinup", "zero-order")):
+        base = rigidspin.example(name)
+        big = base.replace(t=np.linspace(0.0, base.t[-1], 100_000))
+        one = base.replace(t=base.t[-1:])
+        t_big = best_time(lambda big=big, method=method: rigidspin.solve(big, method), repeat=3)
+        t_one = best_time(lambda one=one, method=method: rigidspin.solve(one, method), repeat=3)
+        say(f"| {name} ({method}) | {t_big * 1e3:.1f} ms | {t_one * 1e3:.2f} ms | "
+            f"{(t_big - t_one) / 1e5 * 1e6:.2f} us |")
+
+
 def _revolutions(tr) -> float:
     """Turns of the body over a result: the integral of |omega| (trapezoid over its output times) / 2 pi."""
     w = np.linalg.norm(tr.omega, axis=1)
@@ -421,6 +439,7 @@ def main() -> None:
         f"DOP853 / numpy-engine solve {ept['DOP853'] / (ept['analytic'] - t_nb + t_np):.0f}x")
     floor(gal, len(g.t))
     exact_table()
+    per_time()
     horizon()
     timeline()
     batch()
