@@ -69,6 +69,37 @@ def test_a_first_compile_runs_in_the_background_then_loads(policy, caplog):
     assert started == ["spherical"] and "spherical" in _common._loaded
 
 
+def test_a_failed_background_compile_is_not_started_again(policy):
+    """A background compile that ends without a warm cache (it failed, or was killed) is not started again on
+    every later call: the process falls back to compiling here once its numpy work reaches COMPILE_SECONDS."""
+    import subprocess
+
+    spawned = []
+
+    class Failed:
+        def poll(self):
+            return 1
+
+    def popen(*args, **kwargs):
+        spawned.append(kwargs.get("env", {}).get("PYTHONPATH"))
+        return Failed()
+
+    policy.setattr(_common, "_compiling", {})
+    policy.setattr(_common, "_bg_failed", set())
+    policy.setattr(_common, "_lock_alive", lambda family: False)
+    policy.setattr(_common, "_cache_warm", lambda family: False)
+    policy.setattr(subprocess, "Popen", popen)
+    policy.delenv(_common.BACKGROUND_ENV, raising=False)
+    picks = [_common.resolve_engine("auto", "torque_free", _common.LOAD_SECONDS) for _ in range(5)]
+    assert picks == ["numpy"] * 5 and len(spawned) == 1 and "torque_free" in _common._bg_failed
+    import os
+
+    import rigidspin
+
+    assert spawned[0].split(os.pathsep)[0] == os.path.dirname(os.path.dirname(os.path.abspath(rigidspin.__file__)))
+    assert _common.resolve_engine("auto", "torque_free", _common.COMPILE_SECONDS) == "numba"
+
+
 def test_without_a_background_compile_the_first_compile_waits_longer_and_says_so(policy, caplog):
     policy.setenv(_common.BACKGROUND_ENV, "0")
     policy.setattr(_common, "_compiling", {})

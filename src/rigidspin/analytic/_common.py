@@ -128,6 +128,7 @@ BACKGROUND_ENV = "RIGIDSPIN_BACKGROUND_COMPILE"
 LOCK_STALE_SECONDS = 600.0
 
 _compiling: dict[str, object] = {}  # family -> the Popen of this process's background compile
+_bg_failed: set[str] = set()  # families whose background compile ended without a warm cache: not tried again
 
 
 def _lock_path(family: str) -> str:
@@ -210,7 +211,7 @@ def compile_in_background(family: str) -> bool:
     import subprocess
     import sys
 
-    if os.environ.get(BACKGROUND_ENV, "").strip() == "0":
+    if os.environ.get(BACKGROUND_ENV, "").strip() == "0" or family in _bg_failed:
         return False
     if family in _compiling:
         return True
@@ -218,6 +219,9 @@ def compile_in_background(family: str) -> bool:
         _compiling[family] = None
         return True
     env = dict(os.environ, **{ENGINE_ENV: "numba"})
+    # the child imports this very rigidspin (the folder holding the package first on its path)
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    env["PYTHONPATH"] = os.pathsep.join([root, *filter(None, [os.environ.get("PYTHONPATH")])])
     try:
         proc = subprocess.Popen([sys.executable, "-m", "rigidspin.analytic.warmup", family], env=env,
                                 stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
@@ -248,6 +252,8 @@ def _background_state(family: str) -> str:
         return "running"
     del _compiling[family]
     _warm[family] = _cache_warm(family)
+    if not _warm[family]:
+        _bg_failed.add(family)  # it failed (or was killed): the in-process rule from now on, no new attempt
     return "done" if _warm[family] else "none"
 
 
