@@ -133,6 +133,15 @@ def test_batch_engine_is_chosen_per_call(policy):
     assert _common.batch_engine(("torque_free",), 1e9) == "numpy"
 
 
+def test_many_small_batches_switch_too(policy):
+    """The numpy work of earlier batch calls counts: ten batches of a tenth of the load's cost each, then the
+    kernels (the total stays within about twice the better choice)."""
+    policy.setattr(_common, "_compiling", {})
+    one = _common.LOAD_SECONDS / 10
+    picks = [_common.batch_engine(("spherical",), one) for _ in range(12)]
+    assert picks == ["numpy"] * 9 + ["numba"] * 3
+
+
 def test_a_small_first_batch_runs_the_numpy_path_with_the_same_bits(policy):
     """A fresh process's first small batch with a cold cache: the numpy path for every block (the same values
     as the numpy engine pinned, bit for bit), and the family's compile started for the calls after it."""

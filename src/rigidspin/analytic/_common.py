@@ -360,9 +360,10 @@ def batch_engine(families, work: float) -> str:
     every block (:func:`pinned_auto`), from the kernel ``families`` the call's method uses and ``work``, the
     seconds its numpy path would take (:func:`numpy_work`): ``$RIGIDSPIN_ENGINE`` where set; "numba" where the
     families are loaded in this process already; otherwise the rent-or-buy rule of :func:`resolve_engine` for the
-    call alone (numba where the call's numpy work pays for loading or compiling the kernels it still needs,
-    the numpy path otherwise, a cold family compiled in the background for the calls after it). No family
-    (numerical integration only): "numpy"."""
+    call (numba where its numpy work, with this process's numpy work so far in those families, pays for
+    loading or compiling the kernels it still needs, so that many small batches switch too; the numpy path
+    otherwise, a cold family compiled in the background for the calls after it). No family (numerical
+    integration only): "numpy"."""
     fams = [f for f in families if f in FAMILIES]
     pin = _auto_pin()
     if not fams or not _numba_importable():
@@ -379,16 +380,21 @@ def batch_engine(families, work: float) -> str:
             _warm[f] = True
     cold = [f for f in need if not _warm[f]]
     cost = LOAD_SECONDS if not cold else COMPILE_SECONDS
+    spent = float(work) + min(_spent.get(f, 0.0) for f in need)  # this process's numpy work so far counts too
     if cold and any(f in _compiling for f in cold):
-        return "numpy"  # seconds from ready: the next call takes them
-    if work >= cost:
+        choice = "numpy"  # seconds from ready: the next call takes them
+    elif spent >= cost:
         for f in need:
             _buy(f, bool(_warm[f]))
         return "numba"
-    if work >= 0.1 * LOAD_SECONDS:  # a batch of any size: the next ones are likely to pay for the kernels
-        for f in cold:
-            compile_in_background(f)
-    return "numpy"
+    else:
+        choice = "numpy"
+        if spent >= 0.1 * LOAD_SECONDS:  # a batch of any size: the next ones are likely to pay for the kernels
+            for f in cold:
+                compile_in_background(f)
+    for f in need:
+        _spent[f] = _spent.get(f, 0.0) + float(work)
+    return choice
 
 
 #: One threaded (numba ``parallel=True``) kernel at a time, across every compiled module: numba's
