@@ -249,8 +249,21 @@ def rotation_angle_between(R1: ArrayLike, R2: ArrayLike) -> NDArray[np.float64]:
 
 
 def orthonormality_error(R: ArrayLike) -> NDArray[np.float64]:
-    """``max |R^T R - I|`` per matrix, and ``|det R - 1|`` folded in (max of both)."""
+    """``max |R^T R - I|`` per matrix, and ``|det R - 1|`` folded in (max of both).
+
+    One finite 3x3 matrix (the solutions' R0 check on every solve) is done on Python floats: a tenth of the
+    cost of numpy's passes on so small an array, the same quantity rounded in another order."""
     R = np.asarray(R, dtype=float)
+    if R.shape == (3, 3) and np.isfinite(R).all():
+        (a, b, c), (d, e, f), (g, h, i) = R.tolist()
+        cols = ((a, d, g), (b, e, h), (c, f, i))
+        err = 0.0
+        for j in range(3):
+            for k in range(j, 3):
+                x, y = cols[j], cols[k]
+                err = max(err, abs(x[0] * y[0] + x[1] * y[1] + x[2] * y[2] - (1.0 if j == k else 0.0)))
+        det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
+        return np.float64(max(err, abs(det - 1.0)))
     E = np.swapaxes(R, -1, -2) @ R - np.eye(3)
     return np.maximum(np.abs(E).max(axis=(-1, -2)), np.abs(np.linalg.det(R) - 1.0))
 

@@ -566,12 +566,12 @@ def test_compiled_engine_equals_numpy_path():
 
 
 def test_orthonormality_error_of_one_matrix_is_the_numpy_one():
-    """_rot0's check on Python floats equals rotations.orthonormality_error to rounding (1e-15), rotations and
-    matrices 1e-12..1 off one alike, and refuses the same R0."""
+    """The R0 check's single-matrix path (Python floats) equals the stacked numpy path to rounding (1e-15),
+    rotations and matrices 1e-12..1 off one alike, and refuses the same R0."""
     rng = np.random.default_rng(8)
     for _ in range(200):
         R = random_rotation(rng) + rng.normal(size=(3, 3)) * 10.0 ** rng.uniform(-12, 0)
-        assert abs(ax._orthonormality_error_3x3(R) - float(orthonormality_error(R))) <= 1e-15 * (
-            1 + float(orthonormality_error(R)))
+        one, stacked = float(orthonormality_error(R)), float(orthonormality_error(R[None])[0])
+        assert abs(one - stacked) <= 1e-15 * (1 + stacked)
     with pytest.raises(ValueError, match="not a proper rotation"):
         ax._rot0(np.diag([1.0, 1.0, -1.0]))

@@ -47,7 +47,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..rotations import axis_angle_dcm
+from ..rotations import axis_angle_dcm, orthonormality_error
 from ..special.eft import dd_add, dd_div, dd_mul, dd_sqrt, reduce_2pi
 from ..special.eft import two_prod as _two_prod
 from ..special.eft import two_sum as _two_sum
@@ -103,24 +103,10 @@ def _rot0(R0):
     R = np.asarray(R0, dtype=float)
     if R.shape != (3, 3) or not np.all(np.isfinite(R)):
         raise ValueError(f"R0 must be a finite 3x3 rotation matrix, got shape {R.shape}")
-    err = _orthonormality_error_3x3(R)
+    err = float(orthonormality_error(R))
     if err > 1e-9:
         raise ValueError(f"R0 is not a proper rotation matrix (orthonormality error {err:.3g})")
     return R
-
-
-def _orthonormality_error_3x3(R) -> float:
-    """:func:`rotations.orthonormality_error` of one finite 3x3 matrix on Python floats (a tenth of the numpy
-    path's cost on so small an array; the same quantity, rounded in another order)."""
-    (a, b, c), (d, e, f), (g, h, i) = R.tolist()
-    cols = ((a, d, g), (b, e, h), (c, f, i))
-    err = 0.0
-    for j in range(3):
-        for k in range(j, 3):
-            x, y = cols[j], cols[k]
-            err = max(err, abs(x[0] * y[0] + x[1] * y[1] + x[2] * y[2] - (1.0 if j == k else 0.0)))
-    det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
-    return max(err, abs(det - 1.0))
 
 
 def _out(omega, R, scalar):
