@@ -153,17 +153,15 @@ def _engine(engine, tt):
     return resolve_engine(engine, "spherical", numpy_work("spherical", times=tt.size))
 
 
-def _body(engine, f_red, pbar, qbar, r, R_NS, tt, **phase):
-    """:func:`_body_from_sphere` with the phase ``f`` formed and reduced first (``f_red()``, the numpy path),
-    or both in the compiled kernel (:func:`._spherical_nb.body_from_sphere`, ``phase`` its arguments) on
-    engine "numba" where its phase stays below 2**52 rad (the numpy path gives the message otherwise)."""
-    if engine == "numba" and tt.size:
-        from ._spherical_nb import body_from_sphere
+def _compiled_body(engine, tt, R_NS, **phase):
+    """The phase ``f`` and :func:`_body_from_sphere` in the compiled kernel (:func:`._spherical_nb.body_from_sphere`,
+    ``phase`` its arguments) on engine "numba": (omega, R_NB), or None where the numpy path is to do it (engine
+    "numpy", no times, a phase of 2**52 rad or more: the numpy path gives the message)."""
+    if engine != "numba" or not tt.size:
+        return None
+    from ._spherical_nb import body_from_sphere
 
-        out = body_from_sphere(tt, R_NS, **phase)
-        if out is not None:
-            return out
-    return _body_from_sphere(f_red(), pbar(), qbar(), r(), R_NS)
+    return body_from_sphere(tt, R_NS, **phase)
 
 
 # ---------------------------------------------------------------------------
@@ -222,15 +220,12 @@ def theorem2(
     # written f = (I - I3)/I (r0 t + m3/(2 I3) t^2), evaluated in double-double.
     k = _spin_ratio(I, I3)
     half_m3_over_I3 = dd_div(_dd(M3), _dd(2.0 * I3))
-
-    def f_red():
-        g = dd_add(_two_prod(r0, tt), dd_mul(half_m3_over_I3, _two_prod(tt, tt)))
-        return reduce_2pi(*dd_mul(k, g))
-
     # Romano Eq. 39: r = r0 + I/I3 U3 t = r0 + M3/I3 t; (pbar, qbar) = (p0, q0) (Eq. 44)
-    omega, R = _body(eng, f_red, lambda: p0, lambda: q0, lambda: r0 + (M3 / I3) * tt, R_NS, tt,
-                     p0=p0, q0=q0, r0=r0, rd=M3 / I3, a=r0, b=half_m3_over_I3, k=k)
-    return _out(omega, R, scalar)
+    out = _compiled_body(eng, tt, R_NS, p0=p0, q0=q0, r0=r0, rd=M3 / I3, a=r0, b=half_m3_over_I3, k=k)
+    if out is None:
+        g = dd_add(_two_prod(r0, tt), dd_mul(half_m3_over_I3, _two_prod(tt, tt)))
+        out = _body_from_sphere(reduce_2pi(*dd_mul(k, g)), p0, q0, r0 + (M3 / I3) * tt, R_NS)
+    return _out(*out, scalar)
 
 
 def theorem3_rate(I: float, I3: float, r0: float) -> float:
@@ -308,10 +303,11 @@ def theorem3(
     # Romano Eq. 50-52: f = omega_e t, omega_e = (I - I3)/I r0 (double-double)
     omega_e = dd_mul(_spin_ratio(I, I3), _dd(r0))
     # Romano Eq. 47: r = r0; pbar = p0 + u1 t, qbar = q0 + u2 t
-    omega, R = _body(eng, lambda: reduce_2pi(*dd_mul(omega_e, (tt, np.zeros_like(tt)))), lambda: p0 + u1 * tt,
-                     lambda: q0 + u2 * tt, lambda: np.full_like(tt, r0), R_NS, tt,
-                     p0=p0, q0=q0, r0=r0, u1=u1, u2=u2, a=omega_e)
-    return _out(omega, R, scalar)
+    out = _compiled_body(eng, tt, R_NS, p0=p0, q0=q0, r0=r0, u1=u1, u2=u2, a=omega_e)
+    if out is None:
+        f_red = reduce_2pi(*dd_mul(omega_e, (tt, np.zeros_like(tt))))
+        out = _body_from_sphere(f_red, p0 + u1 * tt, q0 + u2 * tt, np.full_like(tt, r0), R_NS)
+    return _out(*out, scalar)
 
 
 def theorem4(
@@ -440,9 +436,10 @@ def theorem5(
         R_NS = np.broadcast_to(R0, tt.shape + (3, 3))
     # Romano Eq. 58 / 60: omega_e = (I - I3)/I r0, f = omega_e t (double-double)
     omega_e = dd_mul(_spin_ratio(I, I3), _dd(r0))
-    omega, R = _body(_engine(engine, tt), lambda: reduce_2pi(*dd_mul(omega_e, (tt, zero))), lambda: p0,
-                     lambda: q0, lambda: np.full_like(tt, r0), R_NS, tt, p0=p0, q0=q0, r0=r0, a=omega_e)
-    return _out(omega, R, scalar)
+    out = _compiled_body(_engine(engine, tt), tt, R_NS, p0=p0, q0=q0, r0=r0, a=omega_e)
+    if out is None:
+        out = _body_from_sphere(reduce_2pi(*dd_mul(omega_e, (tt, zero))), p0, q0, np.full_like(tt, r0), R_NS)
+    return _out(*out, scalar)
 
 
 # ---------------------------------------------------------------------------
