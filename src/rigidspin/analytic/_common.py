@@ -96,8 +96,8 @@ def _cache_warm(family: str) -> bool:
     import os
 
     mod = FAMILIES[family]
-    src = os.path.join(os.path.dirname(__file__), mod + ".py")
     here = os.path.dirname(__file__)
+    src = os.path.join(here, mod + ".py")
     if os.environ.get("NUMBA_CACHE_DIR"):  # numba then caches there only
         roots = [os.environ["NUMBA_CACHE_DIR"]]
     elif os.access(here, os.W_OK):  # beside the source (numba's in-tree locator)
@@ -257,6 +257,17 @@ def _background_state(family: str) -> str:
     return "done" if _warm[family] else "none"
 
 
+def _is_warm(family: str) -> bool:
+    """Whether loading ``family``'s kernels costs LOAD_SECONDS now (not COMPILE_SECONDS): the cache as found
+    once per process (a directory listing), or a background compile of this process's finished since."""
+    warm = _warm.get(family)
+    if warm is None:
+        warm = _warm[family] = _cache_warm(family)
+    if not warm and _background_state(family) == "done":  # it set _warm
+        warm = True
+    return warm
+
+
 def _auto_pin() -> str | None:
     """``$RIGIDSPIN_ENGINE`` where it pins "numpy" or "numba", else None."""
     import os
@@ -283,12 +294,7 @@ def _rent_or_buy(family: str, spent: float) -> str:
     (bought, see :func:`_buy`) or "numpy". A warm cache is bought once the work reaches LOAD_SECONDS. A cold
     one is compiled in a background process once the work reaches LOAD_SECONDS (numpy meanwhile, the compiled
     kernels once it is done), or here once it reaches COMPILE_SECONDS where no background compile runs."""
-    warm = _warm.get(family)
-    if warm is None:
-        warm = _warm[family] = _cache_warm(family)  # once per process (a directory listing)
-    if not warm and _background_state(family) == "done":
-        warm = True
-    if warm:
+    if _is_warm(family):
         if spent >= LOAD_SECONDS:
             _buy(family, True)
             return "numba"
@@ -342,9 +348,7 @@ def resolve_engine(engine: str, family: str | None = None, work: float = 0.0) ->
     block = getattr(_pinned, "on", None)
     if block is not None:
         if block == "numba" and family is not None and family not in _loaded:
-            if _warm.get(family) is None:
-                _warm[family] = _cache_warm(family)
-            _buy(family, _warm[family])  # a worker process's first compile is announced too
+            _buy(family, _is_warm(family))  # a worker process's first compile is announced too
         return block
     if family is None or family in _loaded:
         return "numba"
@@ -373,19 +377,14 @@ def batch_engine(families, work: float) -> str:
     need = [f for f in fams if f not in _loaded]
     if not need:
         return "numba"
-    for f in need:
-        if _warm.get(f) is None:
-            _warm[f] = _cache_warm(f)
-        if not _warm[f] and _background_state(f) == "done":
-            _warm[f] = True
-    cold = [f for f in need if not _warm[f]]
+    cold = [f for f in need if not _is_warm(f)]
     cost = LOAD_SECONDS if not cold else COMPILE_SECONDS
     spent = float(work) + min(_spent.get(f, 0.0) for f in need)  # this process's numpy work so far counts too
     if cold and any(f in _compiling for f in cold):
         choice = "numpy"  # seconds from ready: the next call takes them
     elif spent >= cost:
         for f in need:
-            _buy(f, bool(_warm[f]))
+            _buy(f, f not in cold)
         return "numba"
     else:
         choice = "numpy"
