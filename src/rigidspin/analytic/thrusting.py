@@ -985,8 +985,6 @@ def error_estimates(
         (``MAX_ESTIMATE_GRID``), as in the two functions.
     """
     tt, scalar = as_times(t)
-    if force is None and model is None:
-        return attitude_error_estimate(t, inertia, torque, omega0, euler0, engine=engine), None
     if np.any(tt < 0):
         raise ValueError("error estimates need times t >= 0")
     m = None if force is None else _check_velocity_options("exact", vz, mass)
@@ -1096,19 +1094,20 @@ def _drift_one(hi, P: _PArr, inertia, torque, omega0, euler0, force, mass, n_gri
     the same rates and rule, equal to round-off, tested) where ``engine`` and the case allow. ``grid``: the
     grid itself (n,), uniform from 0 (else ``hi`` x linspace(0, 1, n)); ``model``: the compiled model's
     ``(omega, euler312)`` on it, where the caller has them."""
-    n = grid.shape[0] if grid is not None else int(n_grid) if n_grid else _grid_size(hi, P)
-    if resolve_engine(engine, "thrusting", numpy_work("thrusting", times=n)) == "numba":
+    if grid is None:
+        n = int(n_grid) if n_grid else _grid_size(hi, P)
+        grid = float(hi[0]) * np.linspace(0.0, 1.0, n)
+    if resolve_engine(engine, "thrusting", numpy_work("thrusting", times=grid.shape[0])) == "numba":
         from . import _thrusting_nb
 
-        g = grid[None, :] if grid is not None else np.asarray(hi, dtype=float)[:, None] * np.linspace(0.0, 1.0, n)
-        r = _thrusting_nb.drift(g[0], inertia, torque, omega0, euler0, force, mass, vz=vz, model=model) \
+        r = _thrusting_nb.drift(grid, inertia, torque, omega0, euler0, force, mass, vz=vz, model=model) \
             if _thrusting_nb.available() else None
         if r is not None:
-            return g, r[0][None], None if r[1] is None else r[1][None]
+            return grid[None, :], r[0][None], None if r[1] is None else r[1][None]
     if force is None:
-        g, drift = _drift_arr(hi, P, inertia, torque, omega0, euler0, n, grid=grid)
+        g, drift = _drift_arr(hi, P, inertia, torque, omega0, euler0, grid=grid)
         return g, drift, None
-    g, dv, drift, _c = _vel_drift_arr(hi, P, inertia, torque, omega0, euler0, force, np.array([float(mass)]), n,
+    g, dv, drift, _c = _vel_drift_arr(hi, P, inertia, torque, omega0, euler0, force, np.array([float(mass)]),
                                       vz=vz, grid=grid)
     return g, drift, dv
 
@@ -1122,7 +1121,7 @@ def _drift_arr(hi, P: _PArr, inertia, torque, omega0, euler0, n_grid=None, want_
     from scipy.integrate import cumulative_simpson
 
     I = np.broadcast_to(np.asarray(inertia, dtype=float).reshape(-1, 3), (P.lam.shape[0], 3))
-    if grid is not None:  # one case's own uniform grid from 0 (its output times, _output_grid)
+    if grid is not None:  # one case's uniform grid from 0 (_drift_one's: its own, or its output times)
         g = np.asarray(grid, dtype=float)[None, :]
     else:
         n = int(n_grid) if n_grid else _grid_size(hi, P)
