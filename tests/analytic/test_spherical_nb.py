@@ -240,11 +240,13 @@ def test_origin_and_arg_gamma_equal_numpy():
         assert abs(kna - na[j]) <= 4e-16 and abs(knb - nbc[j]) <= 4e-16, mu[j]
 
 
-@pytest.mark.parametrize("n", [1, 7])
+@pytest.mark.parametrize("n", [1, 7, 700])
 def test_single_case_route_is_bitwise_the_batch_of_one(n):
-    """A single solve's compiled route (nb.attitude_one: set-up, W_chi and finish in one serial call) gives
+    """A single solve's compiled route (nb.attitude_one: set-up, W_chi and finish in one call; from
+    _THREADED_POINTS times on, its asymptotic points on numba's threads) gives
     attitude_batch's result for that case bit for bit, and None exactly where the batch leaves the case to the
     numpy path (not covered: torque-free, rate along the torque, k >= 10, bad inputs) or flags its phase."""
+    assert (n >= nb._THREADED_POINTS) == (n == 700)  # 700 times take the threaded branch, the others not
     rng = np.random.default_rng(70 + n)
     t = np.array([40.0]) if n == 1 else np.linspace(0.0, 40.0, n)
     R0 = rigidspin.rotations.dcm_from_quaternion(rng.normal(size=4) / 2.0)

@@ -344,26 +344,40 @@ def _walk(xa, db, k, a, b, dq, isq, upward, bd, ba, bb):
 def _one(i, t1, r0h, r0l, g2h, g2l, Uh, Ul, k, W, bad, ta, sh, sl, x, dm, oa, ob, mid, isq, bd, ba, bb, bd2, ba2,
          bb2, fc, gc, xp):
     """Case i into ``W[i]`` and ``bad[i]`` (the rest: scratch arrays of P = N + 1 entries, and the
-    expansion's coefficients)."""
-    N = t1.size
-    P = N + 1
-    kk = k[i]
+    expansion's coefficients): :func:`_one_x`, the asymptotic points (:func:`_asym_points`), then the middle
+    (:func:`_one_mid`)."""
+    X, nt, lo, hi = _one_x(i, r0h, r0l, Uh, Ul, k, ta, sh, sl, x, fc, gc)
+    ok = _asym_points(0, x.size, i, g2h, g2l, Uh, Ul, X, nt, sh, sl, x, mid, oa, ob, fc, gc)
+    _one_mid(i, t1, g2h, g2l, Uh, Ul, k, W, bad, X, nt, lo, hi, ok, sh, sl, x, dm, oa, ob, mid, isq, bd, ba, bb,
+             bd2, ba2, bb2, fc, gc, xp)
+
+
+@njit(cache=True)
+def _one_x(i, r0h, r0l, Uh, Ul, k, ta, sh, sl, x, fc, gc):
+    """Case i's expansion (``X``, ``nt``, its coefficients into ``fc``, ``gc``) and ``s = r0 + U t``,
+    ``x = s / sqrt(U)`` at the P points into ``sh``, ``sl``, ``x``: ``(X, nt, min x, max x)``."""
     uh, ul = Uh[i], Ul[i]
     sq = math.sqrt(uh)
-    sqh, sql = _dd_sqrt(uh, ul)
-    muh, mul = _dd_div(g2h[i], g2l[i], 4.0 * uh, 4.0 * ul)  # mu = k^2 / 4 = g^2 / (4U)
-    X, nt = _plan(kk, fc, gc)
+    X, nt = _plan(k[i], fc, gc)
     lo, hi = np.inf, -np.inf
-    for j in range(P):
+    for j in range(x.size):
         ph, pl = _two_prod(uh, ta[j])
         ph, pl = _two_sum(ph, pl + ul * ta[j])  # dd_mul(U, (t, 0))
         sh[j], sl[j] = _dd_add(r0h[i], r0l[i], ph, pl)  # s = r0 + U t
         x[j] = (sh[j] + sl[j]) / sq
         lo, hi = min(lo, x[j]), max(hi, x[j])
-    one_side = (hi >= X and lo >= X) or (hi <= -X and lo <= -X)
-    full = (not one_side) and (hi >= X or lo <= -X)
+    return X, nt, lo, hi
+
+
+@njit(cache=True)
+def _asym_points(j0, j1, i, g2h, g2l, Uh, Ul, X, nt, sh, sl, x, mid, oa, ob, fc, gc):
+    """Points j0 <= j < j1 of case i: ``mid[j]`` (inside the middle |x| < X) and, outside it, the asymptotic
+    expansion into ``oa[j]``, ``ob[j]`` (each point alone); False if a phase there is unresolvable."""
+    uh, ul = Uh[i], Ul[i]
+    sqh, sql = _dd_sqrt(uh, ul)
+    muh, mul = _dd_div(g2h[i], g2l[i], 4.0 * uh, 4.0 * ul)  # mu = k^2 / 4 = g^2 / (4U)
     ok = True
-    for j in range(P):
+    for j in range(j0, j1):
         pos, neg = x[j] >= X, x[j] <= -X
         mid[j] = not (pos or neg)
         if pos or neg:
@@ -378,6 +392,39 @@ def _one(i, t1, r0h, r0l, g2h, g2l, Uh, Ul, k, W, bad, ta, sh, sl, x, dm, oa, ob
             th = _reduce_2pi(*_dd_add(qh, ql, lh, ll))
             ok &= not np.isnan(th)
             oa[j], ob[j] = _asym(x[j], fc, gc, nt, th)
+    return ok
+
+
+#: Points per chunk of the threaded asymptotic points of one case (:func:`_asym_threaded`).
+_CHUNK = 64
+
+
+@njit(cache=True, parallel=True)
+def _asym_threaded(g2h, g2l, Uh, Ul, X, nt, sh, sl, x, mid, oa, ob, fc, gc):
+    """:func:`_asym_points` of case 0 over all its points in chunks shared among numba's threads (each point
+    alone: the same bits as the serial loop)."""
+    P = x.size
+    nch = (P + _CHUNK - 1) // _CHUNK
+    oks = np.ones(nch, np.bool_)
+    for c in prange(nch):
+        oks[c] = _asym_points(c * _CHUNK, min(P, (c + 1) * _CHUNK), 0, g2h, g2l, Uh, Ul, X, nt, sh, sl, x, mid,
+                              oa, ob, fc, gc)
+    return oks.all()
+
+
+@njit(cache=True)
+def _one_mid(i, t1, g2h, g2l, Uh, Ul, k, W, bad, X, nt, lo, hi, ok, sh, sl, x, dm, oa, ob, mid, isq, bd, ba, bb,
+             bd2, ba2, bb2, fc, gc, xp):
+    """The rest of :func:`_one` once the asymptotic points are done: the middle's walk, the points' values
+    relative to t = 0, into ``W[i]`` (or ``bad[i]`` where ``ok`` is False)."""
+    N = t1.size
+    P = N + 1
+    kk = k[i]
+    uh, ul = Uh[i], Ul[i]
+    sq = math.sqrt(uh)
+    muh, mul = _dd_div(g2h[i], g2l[i], 4.0 * uh, 4.0 * ul)  # mu = k^2 / 4 = g^2 / (4U)
+    one_side = (hi >= X and lo >= X) or (hi <= -X and lo <= -X)
+    full = (not one_side) and (hi >= X or lo <= -X)
     if not ok:
         bad[i] = True
         W[i] = np.nan
@@ -463,6 +510,10 @@ def _scratch(t1):
             np.empty(P, np.complex128), np.empty(_NCOEF, np.complex128), np.empty(_NCOEF, np.complex128),
             np.empty(P))
 
+
+#: Output times from which one case's asymptotic points run on numba's threads (:func:`_single`; fewer
+#: would spend more on the threads' start than they save).
+_THREADED_POINTS = 256
 
 #: Cases per block of the threaded loop (one set of work arrays per block).
 _BLOCK = 64
@@ -667,7 +718,15 @@ def _single(t1, w0, m, I, tmax2, R0m, R):
     W = np.empty((1, N, 2, 2), np.complex128)
     bad = np.zeros(1, np.bool_)
     s = _scratch(t1)
-    _one(0, t1, par[0:1], par[1:2], par[2:3], par[3:4], par[4:5], par[5:6], par[6:7], W, bad, *s)
+    if N < _THREADED_POINTS:
+        _one(0, t1, par[0:1], par[1:2], par[2:3], par[3:4], par[4:5], par[5:6], par[6:7], W, bad, *s)
+    else:  # the same three steps, the asymptotic points (each alone) on numba's threads
+        r0h, r0l, g2h, g2l, Uh, Ul, k = par[0:1], par[1:2], par[2:3], par[3:4], par[4:5], par[5:6], par[6:7]
+        ta, sh, sl, x, dm, oa, ob, mid, isq, bd, ba, bb, bd2, ba2, bb2, fc, gc, xp = s
+        X, nt, lo, hi = _one_x(0, r0h, r0l, Uh, Ul, k, ta, sh, sl, x, fc, gc)
+        ok = _asym_threaded(g2h, g2l, Uh, Ul, X, nt, sh, sl, x, mid, oa, ob, fc, gc)
+        _one_mid(0, t1, g2h, g2l, Uh, Ul, k, W, bad, X, nt, lo, hi, ok, sh, sl, x, dm, oa, ob, mid, isq, bd, ba,
+                 bb, bd2, ba2, bb2, fc, gc, xp)
     if bad[0]:
         return 2
     _finish_one(W[0], par[7], RKB, R0m, R)
