@@ -497,7 +497,7 @@ def _check_finite(traj: Trajectory) -> None:
     """Refuse a result with a non-finite number in it (a defect of the method, never a valid answer):
     one clear error instead of NaN passed on."""
     for part, a in (("omega", traj.omega), ("attitude", traj.R_NB), ("velocity", traj.velocity)):
-        if a is None:
+        if a is None or np.isfinite(a).all():  # the whole array at once first (a row-wise all costs 0.1 ms)
             continue
         bad = ~np.isfinite(a.reshape(a.shape[0], -1)).all(axis=1)
         if np.any(bad):

@@ -21,7 +21,7 @@ from numpy.typing import NDArray
 if TYPE_CHECKING:  # imported where it is used (0.36 s of `import rigidspin` otherwise)
     from scipy.spatial.transform import Rotation
 
-from .rotations import continuous_quaternions, rotation_angle_between
+from .rotations import continuous_quaternions, rotation_angle_between, row_norm
 
 __all__ = ["Trajectory", "Difference"]
 
@@ -121,7 +121,7 @@ class Trajectory:
         (0 for fewer than two times)."""
         if len(self) < 2:
             return 0.0
-        return float(np.max(np.linalg.norm(self.omega, axis=1))) * float(np.max(np.diff(self.t)))
+        return float(np.max(row_norm(self.omega))) * float(np.max(np.diff(self.t)))
 
     def __len__(self) -> int:
         return int(self.t.shape[0])

@@ -373,7 +373,7 @@ def test_estimate_horizon_matches_grid_size(torque, w0):
 
     P, _bad, _msgs = th._params_arr(GALILEO_I, torque, w0)
     n = th.MAX_ESTIMATE_GRID
-    t_h = th._horizon_for_grid(P, n)
+    t_h = th._horizon_for_grid(th._params(GALILEO_I, torque, w0), n)
     assert th._grid_size(np.array([t_h]), P) <= n < th._grid_size(np.array([t_h * (1 + 1e-9)]), P)
 
 
@@ -559,8 +559,7 @@ def test_velocity_error_estimate_nan_where_attitude_estimate_is():
     """Past the attitude estimate's grid limit both are NaN; before it both are finite."""
     from rigidspin.analytic import thrusting as th
 
-    P, _bad, _msgs = th._params_arr(GALILEO_I, GALILEO_M, GALILEO_W0)
-    th_h = th._horizon_for_grid(P, th.MAX_ESTIMATE_GRID)
+    th_h = th._horizon_for_grid(th._params(GALILEO_I, GALILEO_M, GALILEO_W0), th.MAX_ESTIMATE_GRID)
     t = np.array([0.0, 0.5 * th_h, 1.01 * th_h])
     att = attitude_error_estimate(t, GALILEO_I, GALILEO_M, GALILEO_W0)
     vel = velocity_error_estimate(t, GALILEO_I, GALILEO_M, GALILEO_W0, (0.0, 0.0, 0.0), GALILEO_F, MASS)

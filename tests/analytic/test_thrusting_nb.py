@@ -585,6 +585,38 @@ def test_estimates_on_the_output_grid():
     assert thrusting._output_grid(t, 257) is None and thrusting._output_grid(t[:200], 257) is None
 
 
+def test_grid_size_of_one_case_and_row_norm():
+    """The estimates' grid size from one case's floats (_grid_size_one) is _grid_size's from the arrays, and
+    the bisected horizon of the grid limit is the last t within it; row_norm is np.linalg.norm(axis=-1) bit for
+    bit (over magnitudes from 1e-200 to 1e200, NaN and infinities included)."""
+    from rigidspin.rotations import row_norm
+
+    rng = np.random.default_rng(41)
+    T, I, M, w0, f, m, e0, v0 = _sweep(rng, 60)
+    for k in range(len(T)):
+        P, _, _ = thrusting._params_arr(I[k], M[k], w0[k])
+        p = thrusting._params(I[k], M[k], w0[k])
+        for t in (0.0, T[k] * 1e-3, T[k], T[k] * 1e3):
+            assert thrusting._grid_size_one(t, p) == thrusting._grid_size(np.array([t]), P), (k, t)
+        h = thrusting._horizon_for_grid(p, 5_000)
+        assert thrusting._grid_size_one(h, p) <= 5_000 < thrusting._grid_size_one(h * (1 + 1e-9), p), k
+    a = rng.normal(size=(3000, 3)) * 10.0 ** rng.uniform(-200, 200, size=(3000, 1))
+    a[:3] = [[np.nan, 1, 2], [np.inf, 0, 1], [-0.0, 0.0, -0.0]]
+    with np.errstate(over="ignore"):
+        assert row_norm(a).tobytes() == np.linalg.norm(a, axis=-1).tobytes()
+
+
+def test_steepest_descent_pair_sums_are_the_single_sums():
+    """_t_pair's steepest-descent sums of two c with the nodes' square roots shared (_tsd_sums_pair) are
+    _tsd_sums of each c bit for bit, for every node set."""
+    rng = np.random.default_rng(43)
+    for q in range(3):
+        for beta, c1, c2 in zip(rng.uniform(8.0, 500.0, 40), rng.uniform(0.1, 3.0, 40), rng.uniform(0.1, 3.0, 40)):
+            got = nb._tsd_sums_pair(q, beta, c1, c2)
+            want = nb._tsd_sums(q, beta, c1) + nb._tsd_sums(q, beta, c2)
+            assert all(complex(g) == complex(w) for g, w in zip(got, want)), (q, beta)
+
+
 def test_compiled_dcm_from_euler312():
     """The compiled 3-1-2 matrix (the zero order's attitude where its trajectory ran compiled) equals
     rotations.dcm_from_euler312 to 2 ulp over angles up to 1e6 rad, and a non-contiguous angle column view."""

@@ -680,6 +680,60 @@ def _tsd_sums(q, beta, c):
 
 
 @_jit
+def _tsd_sums_pair(q, beta, c1, c2):
+    """:func:`_tsd_sums` for two c of one (q, beta): the nodes' square roots formed once, in a loop of their
+    own, then each c's terms from the same operations as :func:`_tsd_sums` (the same bits); ``(ray1, path1,
+    ray2, path2)``."""
+    n = (_TSD_N[q] + 7) // 8 * 8
+    nd = _carray(_stack_f64(240), (10, n))  # n <= 24
+    h = 0.7071067811865476
+    for i in range(n):
+        v = _TSD_Z[q, i] / beta
+        hv, s1r, s1i = _sqrt_1_iy(v)
+        y = _TSD_Z2[q, i] / beta
+        r2, s2r, s2i = _sqrt_1_iy(y)
+        er, ei = h * (s2r - s2i), h * (s2r + s2i)
+        nd[0, i] = math.sqrt(v)
+        nd[1, i] = hv
+        nd[2, i] = h * (s1r - s1i)
+        nd[3, i] = h * (s1r + s1i)
+        nd[4, i] = math.sqrt(y)
+        nd[5, i] = r2
+        nd[6, i] = h * (s2r - s2i)
+        nd[7, i] = -h * (s2r + s2i)
+        nd[8, i] = er + ei * y
+        nd[9, i] = ei - er * y
+    r1, p1 = _tsd_c(q, n, nd, c1)
+    r2_, p2 = _tsd_c(q, n, nd, c2)
+    return r1, p1, r2_, p2
+
+
+@_jit
+def _tsd_c(q, n, nd, c):
+    """One c's two sums of :func:`_tsd_sums_pair` from the node table ``nd``."""
+    rr = _carray(_stack_f64(24), (n,))
+    ri = _carray(_stack_f64(24), (n,))
+    pr = _carray(_stack_f64(24), (n,))
+    pi_ = _carray(_stack_f64(24), (n,))
+    h = 0.7071067811865476
+    for i in range(n):
+        sv, hv = nd[0, i], nd[1, i]
+        f = sv / (c * hv)
+        ar, ai = _catan(nd[2, i] * f, nd[3, i] * f)
+        g = c * _TSD_W[q, i] / sv
+        rr[i] = h * (ar + ai) * g
+        ri[i] = h * (ai - ar) * g
+        sy, r2 = nd[4, i], nd[5, i]
+        f2 = c * sy / r2
+        br, bi = _catan(nd[6, i] * f2, nd[7, i] * f2)
+        gr, gi = nd[8, i], nd[9, i]
+        wt = _TSD_W2[q, i] / (c * sy * r2 * r2)
+        pr[i] = (br * gr - bi * gi) * wt
+        pi_[i] = (br * gi + bi * gr) * wt
+    return _csum(rr, ri), _csum(pr, pi_)
+
+
+@_jit
 def _t_sd(x, X, lam, b, p, tab):
     """``chirp._t_sd``: the canonical chirp integral of J_0 by steepest descent."""
     beta = b * X
@@ -767,8 +821,7 @@ def _t_pair(br, q, x, X, b, lam1, p1, lam2, p2, tab):
         v2 = x / complex(0.0, b) * (R2 / (c2 * p2) - g2 * _e_p(p2))
         return v1, v2
     e4 = complex(math.cos(0.25 * math.pi), math.sin(0.25 * math.pi))
-    ray1, path1 = _tsd_sums(q, beta, c1)
-    ray2, path2 = _tsd_sums(q, beta, c2)
+    ray1, path1, ray2, path2 = _tsd_sums_pair(q, beta, c1, c2)
     b15 = beta ** -1.5
     eb = 0.5j * complex(math.cos(beta), math.sin(beta))
     R0 = 0.25 * math.pi * e4 * math.sqrt(math.pi / beta)

@@ -14,7 +14,7 @@ from fractions import Fraction
 import numpy as np
 
 from ..case import Case
-from ..rotations import dcm_from_euler312, rotation_angle_between
+from ..rotations import dcm_from_euler312, rotation_angle_between, row_norm
 from ..solver import Solver
 from ..special.eft import MAX_PHASE, phase_error
 from ..trajectory import Trajectory
@@ -423,7 +423,7 @@ def _capped_bound(bound, t, inertia, torque, omega0, omega):
     I = np.asarray(inertia, dtype=float)
     h = np.linalg.norm(I * np.asarray(omega0, dtype=float), axis=-1)[..., None]
     m = np.linalg.norm(np.asarray(torque, dtype=float), axis=-1)[..., None]
-    trivial = (h + m * np.asarray(t, dtype=float)) / I.min(axis=-1)[..., None] + np.linalg.norm(omega, axis=-1)
+    trivial = (h + m * np.asarray(t, dtype=float)) / I.min(axis=-1)[..., None] + row_norm(omega)
     with np.errstate(invalid="ignore"):
         return np.fmin(bound, trivial)
 

@@ -48,13 +48,12 @@ body during spinning-up maneuvers", AIAA (1994), Eqs. 2-85.
 
 from __future__ import annotations
 
-import math
 from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ..rotations import dcm_from_euler312, rotation_angle_between
+from ..rotations import dcm_from_euler312, rotation_angle_between, row_norm
 from ..special.chirp import _Fn, chirp_int_j0_array, j0_array, n_integral_array
 from ..special.fresnel import fresnel_e, fresnel_e_boersma
 from ._common import as_times, numpy_work, resolve_engine
@@ -1012,13 +1011,14 @@ def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str
     """The attitude (N,) and, with a force, velocity (N,) error estimates at the times ``tt`` (inputs already
     checked): one grid for both (:func:`_drift_one`; the output times themselves where :func:`_output_grid`
     takes them, with ``model``, the compiled model at them, if given), interpolated to the times."""
-    P, _bad, _msgs = _params_arr(inertia, torque, omega0)
+    p = _params(inertia, torque, omega0)  # one case: the grid's size from its floats (the arrays only for numpy)
     hi = np.array([float(tt.max()) if tt.size else 0.0])
-    if n_grid is None and _grid_size(hi, P) > MAX_ESTIMATE_GRID:
+    n_rule = _grid_size_one(float(hi[0]), p)
+    if n_grid is None and n_rule > MAX_ESTIMATE_GRID:
         # The estimates integrate the nutation on a grid (3 points per radian); past MAX_ESTIMATE_GRID points
         # its cost would grow with the horizon, so they are not computed there (NaN: unknown), rather than
         # returned under-resolved; the times within the limit get them.
-        ok = tt <= _horizon_for_grid(P, MAX_ESTIMATE_GRID)
+        ok = tt <= _horizon_for_grid(p, MAX_ESTIMATE_GRID)
         att = np.full(tt.shape, np.nan)
         vel = None if force is None else np.full(tt.shape, np.nan)
         if np.any(ok):
@@ -1028,41 +1028,41 @@ def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str
             if vel is not None:
                 vel[ok] = v
         return att, vel
-    grid = None if n_grid else _output_grid(tt, _grid_size(hi, P))
-    g, drift, dv = _drift_one(hi, P, inertia, torque, omega0, euler0, force, mass, n_grid, vz, engine, grid,
-                              None if grid is None else model)
+    grid = None if n_grid else _output_grid(tt, n_rule)
     if grid is not None:  # on the output times: nothing to interpolate
-        return np.abs(drift[0]), None if dv is None else np.linalg.norm(dv[0], axis=-1)
+        _g, drift, dv = _drift_one(hi, inertia, torque, omega0, euler0, force, mass, vz, engine, grid, model)
+        return np.abs(drift[0]), None if dv is None else row_norm(dv[0])
+    grid = float(hi[0]) * np.linspace(0.0, 1.0, int(n_grid) if n_grid else n_rule)
+    g, drift, dv = _drift_one(hi, inertia, torque, omega0, euler0, force, mass, vz, engine, grid)
     att = np.abs(np.interp(tt, g[0], drift[0]))
     if dv is None:
         return att, None
-    return att, np.linalg.norm(np.stack([np.interp(tt, g[0], dv[0, :, j]) for j in range(3)], axis=-1), axis=-1)
+    return att, row_norm(np.stack([np.interp(tt, g[0], dv[0, :, j]) for j in range(3)], axis=-1))
 
 
 #: Largest internal grid of :func:`attitude_error_estimate` (beyond, the estimate is NaN).
 MAX_ESTIMATE_GRID = 200_001
 
 
-def _horizon_for_grid(P, n: int) -> float:
-    """Largest t whose estimate grid has at most ``n`` points (bisection on :func:`_grid_size`).
-
-    The bisection runs on Python floats (one case: the first row of P), some 80 steps.
-    """
-    tau0, lam = float(P.tau0[0, 0]), float(P.lam[0, 0])
-    nu = max(abs(float(P.mu[0, 0])), abs(float(P.kappa[0, 0])))
-
-    def size(t: float) -> int:
-        a, b = sorted((tau0, tau0 + t / lam))
-        int_abs_tau = 0.5 * abs(b * b - a * a) if a * b >= 0 else 0.5 * (a * a + b * b)  # as _int_abs_tau
-        return max(257, 3 * math.ceil(nu * int_abs_tau) + 1)  # as _grid_points
-
+def _horizon_for_grid(p: _Params, n: int) -> float:
+    """Largest t whose estimate grid has at most ``n`` points (bisection on :func:`_grid_size_one`), some
+    80 steps on Python floats."""
     lo, hi = 0.0, 1.0
-    while size(hi) <= n:
+    while _grid_size_one(hi, p) <= n:
         lo, hi = hi, 2.0 * hi
     for _ in range(60):
         mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if size(mid) <= n else (lo, mid)
+        lo, hi = (mid, hi) if _grid_size_one(mid, p) <= n else (lo, mid)
     return lo
+
+
+def _grid_size_one(hi: float, p: _Params) -> int:
+    """:func:`_grid_size` of one case from its floats (:func:`_params`): the same operations on the same
+    values (the same size), without the arrays."""
+    tau0 = float(p.tau0)
+    a, b = sorted((tau0, tau0 + hi / p.lam))
+    int_abs_tau = 0.5 * abs(b * b - a * a) if a * b >= 0 else 0.5 * (a * a + b * b)  # as _int_abs_tau
+    return _grid_points(max(abs(p.mu), abs(p.kappa)) * int_abs_tau)
 
 
 def _int_abs_tau(tau0, tau_hi):
@@ -1087,16 +1087,12 @@ def _grid_size(hi, P: _PArr) -> int:
     return _grid_points(phase.max() if phase.size else 0.0)
 
 
-def _drift_one(hi, P: _PArr, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str, engine: str,
-               grid=None, model=None):
+def _drift_one(hi, inertia, torque, omega0, euler0, force, mass, vz: str, engine: str, grid, model=None):
     """One case's estimate grid ``g`` (1, n), phi_z drift (1, n) and, with a force, velocity error (1, n, 3) or
     None: :func:`_drift_arr` / :func:`_vel_drift_arr`, from the compiled kernel (:func:`._thrusting_nb.drift`,
     the same rates and rule, equal to round-off, tested) where ``engine`` and the case allow. ``grid``: the
-    grid itself (n,), uniform from 0 (else ``hi`` x linspace(0, 1, n)); ``model``: the compiled model's
-    ``(omega, euler312)`` on it, where the caller has them."""
-    if grid is None:
-        n = int(n_grid) if n_grid else _grid_size(hi, P)
-        grid = float(hi[0]) * np.linspace(0.0, 1.0, n)
+    grid itself (n,), uniform from 0 (its own, ``hi`` x linspace(0, 1, n), or the output times);
+    ``model``: the compiled model's ``(omega, euler312)`` on it, where the caller has them."""
     if resolve_engine(engine, "thrusting", numpy_work("thrusting", times=grid.shape[0])) == "numba":
         from . import _thrusting_nb
 
@@ -1104,6 +1100,7 @@ def _drift_one(hi, P: _PArr, inertia, torque, omega0, euler0, force, mass, n_gri
             if _thrusting_nb.available() else None
         if r is not None:
             return grid[None, :], r[0][None], None if r[1] is None else r[1][None]
+    P, _bad, _msgs = _params_arr(inertia, torque, omega0)
     if force is None:
         g, drift = _drift_arr(hi, P, inertia, torque, omega0, euler0, grid=grid)
         return g, drift, None
