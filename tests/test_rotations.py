@@ -89,3 +89,20 @@ def test_vectorised_leading_axes():
     R = rot.dcm_from_quaternion(q)
     assert R.shape == (3, 4, 3, 3)
     assert rot.orthonormality_error(R).shape == (3, 4)
+
+
+def test_unwrap_time_is_numpys_unwrap_bit_for_bit():
+    """rotations.unwrap_time (the solutions' 3-1-2 angles in time) equals np.unwrap(axis=0) bit for bit: random
+    walks of every step size (none, some and most steps wrapped), steps of exactly +-pi, NaN, infinities and
+    signed zeros."""
+    rng = np.random.default_rng(11)
+    for trial in range(300):
+        n = int(rng.integers(2, 1500))
+        p = np.cumsum(rng.normal(size=(n, 3)) * 10.0 ** rng.uniform(-3, 1.5), axis=0)
+        p = np.mod(p + np.pi, 2 * np.pi) - np.pi
+        if trial % 5 == 0:
+            p[rng.integers(0, n, 5), rng.integers(0, 3)] = rng.choice([np.pi, -np.pi, np.nan, np.inf, -0.0])
+        if trial % 7 == 0:
+            p[1:, 0] = p[:-1, 0] + np.pi * rng.choice([-1.0, 1.0])
+        with np.errstate(invalid="ignore"):
+            assert rot.unwrap_time(p).tobytes() == np.unwrap(p, axis=0).tobytes(), trial

@@ -288,5 +288,22 @@ def euler312_unwrapped(R_NB: ArrayLike, max_turn_per_step: float) -> tuple[NDArr
     pi between consecutive samples (``max_turn_per_step``, rad); else wrapped. Returns (angles, unwrapped)."""
     e = euler312_from_dcm(R_NB)
     if e.shape[0] > 1 and max_turn_per_step < np.pi:
-        return np.unwrap(e, axis=0), True
+        return unwrap_time(e), True
     return e, e.shape[0] <= 1
+
+
+def unwrap_time(p: NDArray[np.float64]) -> NDArray[np.float64]:
+    """``np.unwrap(p, axis=0)`` of float angles, the same values bit for bit (tested): numpy's own steps, its
+    ``mod`` (half of its cost) taken only at the steps of pi or more, the only ones it keeps."""
+    high = 2 * np.pi / 2  # np.unwrap's interval_high and discont for its default period
+    dd = np.diff(p, axis=0)
+    jump = ~(np.abs(dd) < high)
+    corr = np.zeros_like(dd)
+    if jump.any():
+        d = dd[jump]
+        m = np.mod(d - -high, 2 * np.pi) + -high
+        m[(m == -high) & (d > 0)] = high
+        corr[jump] = m - d
+    up = np.array(p, dtype=float)
+    up[1:] = p[1:] + corr.cumsum(axis=0)
+    return up
