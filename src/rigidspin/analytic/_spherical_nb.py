@@ -347,7 +347,7 @@ def _one(i, t1, r0h, r0l, g2h, g2l, Uh, Ul, k, W, bad, ta, sh, sl, x, dm, oa, ob
     expansion's coefficients): :func:`_one_x`, the asymptotic points (:func:`_asym_points`), then the middle
     (:func:`_one_mid`)."""
     X, nt, lo, hi = _one_x(i, r0h, r0l, Uh, Ul, k, ta, sh, sl, x, fc, gc)
-    ok = _asym_points(0, x.size, i, g2h, g2l, Uh, Ul, X, nt, sh, sl, x, mid, oa, ob, fc, gc)
+    ok = _asym_points(0, x.size, 1, i, g2h, g2l, Uh, Ul, X, nt, sh, sl, x, mid, oa, ob, fc, gc)
     _one_mid(i, t1, g2h, g2l, Uh, Ul, k, W, bad, X, nt, lo, hi, ok, sh, sl, x, dm, oa, ob, mid, isq, bd, ba, bb,
              bd2, ba2, bb2, fc, gc, xp)
 
@@ -370,14 +370,14 @@ def _one_x(i, r0h, r0l, Uh, Ul, k, ta, sh, sl, x, fc, gc):
 
 
 @njit(cache=True)
-def _asym_points(j0, j1, i, g2h, g2l, Uh, Ul, X, nt, sh, sl, x, mid, oa, ob, fc, gc):
-    """Points j0 <= j < j1 of case i: ``mid[j]`` (inside the middle |x| < X) and, outside it, the asymptotic
+def _asym_points(j0, j1, step, i, g2h, g2l, Uh, Ul, X, nt, sh, sl, x, mid, oa, ob, fc, gc):
+    """Points ``range(j0, j1, step)`` of case i: ``mid[j]`` (inside the middle |x| < X) and, outside it, the asymptotic
     expansion into ``oa[j]``, ``ob[j]`` (each point alone); False if a phase there is unresolvable."""
     uh, ul = Uh[i], Ul[i]
     sqh, sql = _dd_sqrt(uh, ul)
     muh, mul = _dd_div(g2h[i], g2l[i], 4.0 * uh, 4.0 * ul)  # mu = k^2 / 4 = g^2 / (4U)
     ok = True
-    for j in range(j0, j1):
+    for j in range(j0, j1, step):
         pos, neg = x[j] >= X, x[j] <= -X
         mid[j] = not (pos or neg)
         if pos or neg:
@@ -395,20 +395,19 @@ def _asym_points(j0, j1, i, g2h, g2l, Uh, Ul, X, nt, sh, sl, x, mid, oa, ob, fc,
     return ok
 
 
-#: Points per chunk of the threaded asymptotic points of one case (:func:`_asym_threaded`).
-_CHUNK = 64
+#: Interleaved chunks of the threaded asymptotic points of one case (:func:`_asym_threaded`).
+_CHUNKS = 16
 
 
 @njit(cache=True, parallel=True)
 def _asym_threaded(g2h, g2l, Uh, Ul, X, nt, sh, sl, x, mid, oa, ob, fc, gc):
-    """:func:`_asym_points` of case 0 over all its points in chunks shared among numba's threads (each point
-    alone: the same bits as the serial loop)."""
-    P = x.size
-    nch = (P + _CHUNK - 1) // _CHUNK
-    oks = np.ones(nch, np.bool_)
-    for c in prange(nch):
-        oks[c] = _asym_points(c * _CHUNK, min(P, (c + 1) * _CHUNK), 0, g2h, g2l, Uh, Ul, X, nt, sh, sl, x, mid,
-                              oa, ob, fc, gc)
+    """:func:`_asym_points` of case 0 over all its points, shared among numba's threads in ``_CHUNKS``
+    interleaved chunks (point j in chunk j mod _CHUNKS: the middle's points, which this step skips, lie
+    together in time, so contiguous chunks would leave a thread idle); each point alone, the same bits as the
+    serial loop."""
+    oks = np.ones(_CHUNKS, np.bool_)
+    for c in prange(_CHUNKS):
+        oks[c] = _asym_points(c, x.size, _CHUNKS, 0, g2h, g2l, Uh, Ul, X, nt, sh, sl, x, mid, oa, ob, fc, gc)
     return oks.all()
 
 
