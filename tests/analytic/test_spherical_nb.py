@@ -269,3 +269,21 @@ def test_single_case_route_is_bitwise_the_batch_of_one(n):
             assert R1 is None
             seen.add("flagged" if covered[0] else "not covered")
     assert {"computed", "not covered"} <= seen
+
+
+def test_threaded_body_step_is_the_serial_one():
+    """The body step of Theorems 2, 3 and 5 (body_from_sphere) from _THREADED_POINTS times on runs its times in
+    chunks on numba's threads: byte for byte the serial step of the same times taken in pieces below the
+    threshold, for both phase forms (Theorem 2's k (a t + b t^2) and a t)."""
+    rng = np.random.default_rng(75)
+    n = 700
+    assert n >= nb._THREADED_POINTS > 200
+    t = np.sort(rng.uniform(0.0, 500.0, n))
+    q = rng.normal(size=(n, 4))
+    R_NS = rigidspin.rotations.dcm_from_quaternion(q / np.linalg.norm(q, axis=1)[:, None])
+    kw = dict(p0=0.3, q0=-0.7, r0=2.5, u1=1e-3, u2=-2e-3, rd=4e-3)
+    for form in (dict(a=(0.37, 1.1e-17)), dict(a=0.21, b=(1.3e-3, -4e-20), k=(0.9, 2e-17))):
+        om, R = nb.body_from_sphere(t, R_NS, **kw, **form)
+        for j in range(0, n, 200):
+            om1, R1 = nb.body_from_sphere(t[j:j + 200], R_NS[j:j + 200], **kw, **form)
+            assert om1.tobytes() == om[j:j + 200].tobytes() and R1.tobytes() == R[j:j + 200].tobytes()

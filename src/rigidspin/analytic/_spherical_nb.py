@@ -663,6 +663,21 @@ def _finish_one(W, phi, RKB, R0m, R):
     """R_NB at each time of one case from W_chi (spherical._attitude_batch's finish): psi = D chi,
     ``D = diag(e^{-i phi/2}, e^{i phi/2})``, ``V = W_psi^H``, its quaternion (spherical._dcm_from_su2),
     ``R_NB = R0 R_KB^T E_K R_KB`` (Romano Eq. 16)."""
+    _finish_range(0, W.shape[0], W, phi, RKB, R0m, R)
+
+
+@njit(cache=True, parallel=True)
+def _finish_threaded(W, phi, RKB, R0m, R):
+    """:func:`_finish_one` in ``_CHUNKS`` contiguous chunks of times shared among numba's threads (each time
+    alone: the same bits)."""
+    n = W.shape[0]
+    for c in prange(_CHUNKS):
+        _finish_range(c * n // _CHUNKS, (c + 1) * n // _CHUNKS, W, phi, RKB, R0m, R)
+
+
+@njit(cache=True)
+def _finish_range(j0, j1, W, phi, RKB, R0m, R):
+    """:func:`_finish_one` at the times j0 <= j < j1."""
     d0 = complex(math.cos(0.5 * phi), -math.sin(0.5 * phi))
     d1 = complex(math.cos(0.5 * phi), math.sin(0.5 * phi))
     L = np.empty((3, 3))  # R0 R_KB^T
@@ -671,7 +686,7 @@ def _finish_one(W, phi, RKB, R0m, R):
             L[a, b] = R0m[a, 0] * RKB[b, 0] + R0m[a, 1] * RKB[b, 1] + R0m[a, 2] * RKB[b, 2]
     E = np.empty((3, 3))
     LE = np.empty((3, 3))
-    for j in range(W.shape[0]):
+    for j in range(j0, j1):
         p00 = d0 * W[j, 0, 0] * d0.conjugate()
         p10 = d1 * W[j, 1, 0] * d0.conjugate()
         # V = conj(W_psi^T): w = Re V00, z = -Im V00, y = -Re V01, x = -Im V01 (V01 = conj W_psi10)
@@ -728,7 +743,10 @@ def _single(t1, w0, m, I, tmax2, R0m, R):
                  bb, bd2, ba2, bb2, fc, gc, xp)
     if bad[0]:
         return 2
-    _finish_one(W[0], par[7], RKB, R0m, R)
+    if N < _THREADED_POINTS:
+        _finish_one(W[0], par[7], RKB, R0m, R)
+    else:
+        _finish_threaded(W[0], par[7], RKB, R0m, R)
     return 0
 
 
@@ -803,8 +821,28 @@ def attitude_batch(t1, w0, m, I, R0m):
 def _body_kernel(tt, quad, ah, al, bh, bl, kh, kl, p0, u1, q0, u2, r0, rd, R_NS, omega, R):
     """``quad``: f = k (a t + b t^2) with ``a`` a double (Theorem 2: dd_add(two_prod(a, t), dd_mul(b,
     two_prod(t, t))), then dd_mul(k, .)); else f = (ah, al) t (dd_mul((ah, al), (t, 0)): Theorems 3 and 5).
-    pbar = p0 + u1 t, qbar = q0 + u2 t, r = r0 + rd t. False where a phase is 2**52 rad or more."""
-    for j in range(tt.size):
+    pbar = p0 + u1 t, qbar = q0 + u2 t, r = r0 + rd t. False where a phase is 2**52 rad or more. From
+    ``_THREADED_POINTS`` times on, the times (each alone) in chunks on numba's threads: the same bits."""
+    if tt.size < _THREADED_POINTS:
+        return _body_range(0, tt.size, tt, quad, ah, al, bh, bl, kh, kl, p0, u1, q0, u2, r0, rd, R_NS, omega, R)
+    return _body_threaded(tt, quad, ah, al, bh, bl, kh, kl, p0, u1, q0, u2, r0, rd, R_NS, omega, R)
+
+
+@njit(cache=True, parallel=True)
+def _body_threaded(tt, quad, ah, al, bh, bl, kh, kl, p0, u1, q0, u2, r0, rd, R_NS, omega, R):
+    """:func:`_body_range` over all times in ``_CHUNKS`` contiguous chunks shared among numba's threads."""
+    n = tt.size
+    oks = np.ones(_CHUNKS, np.bool_)
+    for c in prange(_CHUNKS):
+        oks[c] = _body_range(c * n // _CHUNKS, (c + 1) * n // _CHUNKS, tt, quad, ah, al, bh, bl, kh, kl, p0, u1, q0,
+                             u2, r0, rd, R_NS, omega, R)
+    return oks.all()
+
+
+@njit(cache=True)
+def _body_range(j0, j1, tt, quad, ah, al, bh, bl, kh, kl, p0, u1, q0, u2, r0, rd, R_NS, omega, R):
+    """:func:`_body_kernel` at the times j0 <= j < j1."""
+    for j in range(j0, j1):
         t = tt[j]
         if quad:
             gh, gl = _two_prod(ah, t)
