@@ -10,6 +10,10 @@ middle, k >= 10), final states and N = 5 grids; Theorems 2-4 through solve_batch
 
 from __future__ import annotations
 
+import os
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 
@@ -287,3 +291,32 @@ def test_threaded_body_step_is_the_serial_one():
         for j in range(0, n, 200):
             om1, R1 = nb.body_from_sphere(t[j:j + 200], R_NS[j:j + 200], **kw, **form)
             assert om1.tobytes() == om[j:j + 200].tobytes() and R1.tobytes() == R[j:j + 200].tobytes()
+
+
+_CONCURRENT = """
+import concurrent.futures, sys
+import numpy as np
+import rigidspin
+
+cases = []
+for name in ("romano-theorem3", "romano-sphere", "romano-theorem2"):
+    c = rigidspin.example(name)
+    cases.append(c.replace(t=np.linspace(0.0, c.t[-1], 700)))
+want = [rigidspin.solve(c, "exact").R_NB.tobytes() for c in cases]
+
+def run(k):
+    return all(rigidspin.solve(c, "exact").R_NB.tobytes() == w for _ in range(15) for c, w in zip(cases, want))
+
+with concurrent.futures.ThreadPoolExecutor(2) as ex:
+    sys.exit(0 if all(ex.map(run, range(2))) else 3)
+"""
+
+
+def test_threaded_single_solves_from_two_python_threads():
+    """One solve of _THREADED_POINTS times or more launches numba's threads (the sphere's asymptotic points and
+    finish, Theorems 2, 3 and 5's body step): from two Python threads at once, under numba's workqueue layer
+    (which aborts the process on concurrent launches; measured: it did, before these launches took the shared
+    PARALLEL_LOCK), each solve runs to the bytes of the same solve alone."""
+    env = {**os.environ, "NUMBA_THREADING_LAYER": "workqueue", "RIGIDSPIN_ENGINE": "numba"}
+    r = subprocess.run([sys.executable, "-c", _CONCURRENT], env=env, capture_output=True, text=True, timeout=600)
+    assert r.returncode == 0, r.stderr[-2000:]

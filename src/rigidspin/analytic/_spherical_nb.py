@@ -757,8 +757,9 @@ def attitude_one(t1, w0, m, I, R0m):
     t1 = kernel_array(t1, dtype=np.float64)
     R = np.empty((t1.size, 3, 3))
     tmax2 = float(np.max(t1 * t1, initial=0.0))
-    code = _single(t1, kernel_array(w0, dtype=np.float64), kernel_array(m, dtype=np.float64), float(I), tmax2,
-                   kernel_array(R0m, dtype=np.float64), R)
+    with _LOCK:  # threads from _THREADED_POINTS times on (numba's workqueue layer aborts on concurrent launches)
+        code = _single(t1, kernel_array(w0, dtype=np.float64), kernel_array(m, dtype=np.float64), float(I), tmax2,
+                       kernel_array(R0m, dtype=np.float64), R)
     return R if code == 0 else None
 
 
@@ -881,6 +882,7 @@ def body_from_sphere(tt, R_NS, *, p0, q0, r0, u1=0.0, u2=0.0, rd=0.0, a=(0.0, 0.
     ah, al = (float(a), 0.0) if quad else (float(a[0]), float(a[1]))
     bh, bl = (float(b[0]), float(b[1])) if quad else (0.0, 0.0)
     kh, kl = (float(k[0]), float(k[1])) if quad else (0.0, 0.0)
-    ok = _body_kernel(tt, quad, ah, al, bh, bl, kh, kl, float(p0), float(u1), float(q0), float(u2), float(r0),
-                      float(rd), kernel_array(R_NS, dtype=np.float64), omega, R)
+    with _LOCK:  # threaded from _THREADED_POINTS times on, as attitude_one
+        ok = _body_kernel(tt, quad, ah, al, bh, bl, kh, kl, float(p0), float(u1), float(q0), float(u2), float(r0),
+                          float(rd), kernel_array(R_NS, dtype=np.float64), omega, R)
     return (omega, R) if ok else None
