@@ -647,47 +647,34 @@ def _tsd_sums(q, beta, c):
     sum w atan(zeta) c e^{-i pi/4} / sqrt(v), ``zeta = c^-1 e^{i pi/4} sqrt(v) conj(s1) / |1 - i v|``,
     and ``path`` = sum w2 atan(wv) s2 e^{i pi/4} (1 - i y) / (c sqrt(y) (1 + y^2)),
     ``wv = c e^{-i pi/4} sqrt(y) conj(s2) / |1 + i y|`` (``s1 = sqrt(1 - i v)``, ``s2 = sqrt(1 + i y)``),
-    in real arithmetic with :func:`_catan`, so that the node loop is vectorised (the set padded to
-    a multiple of 8 nodes with zero weights); terms summed in order."""
+    in real arithmetic with :func:`_catan`, so that the node loops are vectorised (the set padded to
+    a multiple of 8 nodes with zero weights); terms summed in order. The nodes' factors without c first
+    (:func:`_tsd_nodes`), then c's terms (:func:`_tsd_c`)."""
     n = (_TSD_N[q] + 7) // 8 * 8  # the padded set (zero-weight nodes past _TSD_N[q])
-    rr = _carray(_stack_f64(24), (n,))
-    ri = _carray(_stack_f64(24), (n,))
-    pr = _carray(_stack_f64(24), (n,))
-    pi_ = _carray(_stack_f64(24), (n,))
-    h = 0.7071067811865476  # e^{i pi/4} = h (1 + i)
-    for i in range(n):
-        v = _TSD_Z[q, i] / beta
-        sv = math.sqrt(v)
-        hv, s1r, s1i = _sqrt_1_iy(v)  # s1 = s1r - i s1i, conj(s1) = s1r + i s1i
-        f = sv / (c * hv)
-        ar, ai = _catan(h * (s1r - s1i) * f, h * (s1r + s1i) * f)  # e4 conj(s1) f
-        g = c * _TSD_W[q, i] / sv  # times e^{-i pi/4} = h (1 - i)
-        rr[i] = h * (ar + ai) * g
-        ri[i] = h * (ai - ar) * g
-        y = _TSD_Z2[q, i] / beta
-        sy = math.sqrt(y)
-        r2, s2r, s2i = _sqrt_1_iy(y)  # s2 = s2r + i s2i
-        f2 = c * sy / r2
-        # wv = e^{-i pi/4} conj(s2) f2 = h (1 - i)(s2r - i s2i) f2 = h ((s2r - s2i) - i (s2r + s2i)) f2
-        br, bi = _catan(h * (s2r - s2i) * f2, -h * (s2r + s2i) * f2)
-        # s2 e^{i pi/4} (1 - i y) = h (s2r - s2i + i (s2r + s2i)) (1 - i y)
-        er, ei = h * (s2r - s2i), h * (s2r + s2i)
-        gr, gi = er + ei * y, ei - er * y
-        wt = _TSD_W2[q, i] / (c * sy * r2 * r2)
-        pr[i] = (br * gr - bi * gi) * wt
-        pi_[i] = (br * gi + bi * gr) * wt
-    return _csum(rr, ri), _csum(pr, pi_)
+    nd = _carray(_stack_f64(240), (10, n))  # n <= 24
+    _tsd_nodes(q, beta, nd)
+    return _tsd_c(q, n, nd, c)
 
 
 @_jit
 def _tsd_sums_pair(q, beta, c1, c2):
-    """:func:`_tsd_sums` for two c of one (q, beta): the nodes' square roots formed once, in a loop of their
-    own, then each c's terms from the same operations as :func:`_tsd_sums` (the same bits); ``(ray1, path1,
-    ray2, path2)``."""
+    """:func:`_tsd_sums` for two c of one (q, beta), the nodes' factors without c (their square roots) formed
+    once for both: ``(ray1, path1, ray2, path2)``, the same bits as two calls."""
     n = (_TSD_N[q] + 7) // 8 * 8
     nd = _carray(_stack_f64(240), (10, n))  # n <= 24
-    h = 0.7071067811865476
-    for i in range(n):
+    _tsd_nodes(q, beta, nd)
+    r1, p1 = _tsd_c(q, n, nd, c1)
+    r2, p2 = _tsd_c(q, n, nd, c2)
+    return r1, p1, r2, p2
+
+
+@_jit
+def _tsd_nodes(q, beta, nd):
+    """The factors of :func:`_tsd_sums`'s node terms that do not involve c, into the rows of ``nd`` (10, n):
+    sqrt(v), |1 - i v|, the two parts of e^{i pi/4} conj(s1) (``s1 = s1r - i s1i``), sqrt(y), |1 + i y|, the
+    two parts of e^{-i pi/4} conj(s2) and of s2 e^{i pi/4} (1 - i y) (``s2 = s2r + i s2i``)."""
+    h = 0.7071067811865476  # e^{i pi/4} = h (1 + i)
+    for i in range(nd.shape[1]):
         v = _TSD_Z[q, i] / beta
         hv, s1r, s1i = _sqrt_1_iy(v)
         y = _TSD_Z2[q, i] / beta
@@ -703,14 +690,11 @@ def _tsd_sums_pair(q, beta, c1, c2):
         nd[7, i] = -h * (s2r + s2i)
         nd[8, i] = er + ei * y
         nd[9, i] = ei - er * y
-    r1, p1 = _tsd_c(q, n, nd, c1)
-    r2_, p2 = _tsd_c(q, n, nd, c2)
-    return r1, p1, r2_, p2
 
 
 @_jit
 def _tsd_c(q, n, nd, c):
-    """One c's two sums of :func:`_tsd_sums_pair` from the node table ``nd``."""
+    """One c's two sums of :func:`_tsd_sums` from the node table ``nd`` (:func:`_tsd_nodes`)."""
     rr = _carray(_stack_f64(24), (n,))
     ri = _carray(_stack_f64(24), (n,))
     pr = _carray(_stack_f64(24), (n,))
