@@ -510,8 +510,8 @@ def _scratch(t1):
             np.empty(P))
 
 
-#: Output times from which one case's asymptotic points run on numba's threads (:func:`_single`; fewer
-#: would spend more on the threads' start than they save).
+#: Output times from which one solve runs its times on numba's threads (:func:`_single`'s asymptotic points and
+#: finish, :func:`_body_kernel`; fewer would spend more on the threads' start than they save).
 _THREADED_POINTS = 256
 
 #: Cases per block of the threaded loop (one set of work arrays per block).
@@ -722,20 +722,22 @@ def _finish_all(W, phi, RKB, R0m, bad, R):
 
 @njit(cache=True)
 def _single(t1, w0, m, I, tmax2, R0m, R):
-    """:func:`attitude_batch` of one case in one serial call (set-up, W_chi, finish: the same functions, so the
-    same bits): 0 computed into ``R`` (N, 3, 3), 1 not covered (the numpy path's), 2 an unresolvable phase."""
+    """:func:`attitude_batch` of one case in one call (set-up, W_chi, finish: the same functions, so the same
+    bits; from ``_THREADED_POINTS`` times on its asymptotic points and its finish on numba's threads, each time
+    alone): 0 computed into ``R`` (N, 3, 3), 1 not covered (the numpy path's), 2 an unresolvable phase."""
     par = np.zeros(8)
     RKB = np.zeros((3, 3))
     if not _setup_one(w0, m, I, tmax2, par, RKB):
         return 1
     N = t1.size
+    threaded = N >= _THREADED_POINTS
     W = np.empty((1, N, 2, 2), np.complex128)
     bad = np.zeros(1, np.bool_)
     s = _scratch(t1)
-    if N < _THREADED_POINTS:
-        _one(0, t1, par[0:1], par[1:2], par[2:3], par[3:4], par[4:5], par[5:6], par[6:7], W, bad, *s)
-    else:  # the same three steps, the asymptotic points (each alone) on numba's threads
-        r0h, r0l, g2h, g2l, Uh, Ul, k = par[0:1], par[1:2], par[2:3], par[3:4], par[4:5], par[5:6], par[6:7]
+    r0h, r0l, g2h, g2l, Uh, Ul, k = par[0:1], par[1:2], par[2:3], par[3:4], par[4:5], par[5:6], par[6:7]
+    if not threaded:
+        _one(0, t1, r0h, r0l, g2h, g2l, Uh, Ul, k, W, bad, *s)
+    else:  # _one's three steps, its asymptotic points on numba's threads
         ta, sh, sl, x, dm, oa, ob, mid, isq, bd, ba, bb, bd2, ba2, bb2, fc, gc, xp = s
         X, nt, lo, hi = _one_x(0, r0h, r0l, Uh, Ul, k, ta, sh, sl, x, fc, gc)
         ok = _asym_threaded(g2h, g2l, Uh, Ul, X, nt, sh, sl, x, mid, oa, ob, fc, gc)
@@ -743,17 +745,18 @@ def _single(t1, w0, m, I, tmax2, R0m, R):
                  bb, bd2, ba2, bb2, fc, gc, xp)
     if bad[0]:
         return 2
-    if N < _THREADED_POINTS:
-        _finish_one(W[0], par[7], RKB, R0m, R)
-    else:
+    if threaded:
         _finish_threaded(W[0], par[7], RKB, R0m, R)
+    else:
+        _finish_one(W[0], par[7], RKB, R0m, R)
     return 0
 
 
 def attitude_one(t1, w0, m, I, R0m):
-    """:func:`attitude_batch` of one case (``w0``, ``m`` (3,), ``I`` a float) without its per-batch set-up and
-    threaded launches (a single solve's fixed cost): R_NB (N, 3, 3), or None where the route does not cover the
-    case or its phase is unresolvable (the numpy path then gives the result or the message)."""
+    """:func:`attitude_batch` of one case (``w0``, ``m`` (3,), ``I`` a float) without its per-batch set-up and its
+    threaded launches over cases (a single solve's fixed cost; :func:`_single` threads a long one's times):
+    R_NB (N, 3, 3), or None where the route does not cover the case or its phase is unresolvable (the numpy
+    path then gives the result or the message)."""
     t1 = kernel_array(t1, dtype=np.float64)
     R = np.empty((t1.size, 3, 3))
     tmax2 = float(np.max(t1 * t1, initial=0.0))
