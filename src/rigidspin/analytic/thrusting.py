@@ -883,7 +883,6 @@ def attitude_error_estimate(
     tt, scalar = as_times(t)
     if np.any(tt < 0):
         raise ValueError("attitude_error_estimate needs times t >= 0")
-    _params(inertia, torque, omega0)  # raises ValueError on bad input
     est, _vel = _estimates(tt, inertia, torque, omega0, euler0, None, None, n_grid, "full", engine)
     return est[0] if scalar else est
 
@@ -951,7 +950,6 @@ def velocity_error_estimate(
     if np.any(tt < 0):
         raise ValueError("velocity_error_estimate needs times t >= 0")
     m = _check_velocity_options("exact", vz, mass)
-    _params(inertia, torque, omega0)  # raises ValueError on bad input
     _att, est = _estimates(tt, inertia, torque, omega0, euler0, force, m, n_grid, vz, engine)
     return est[0] if scalar else est
 
@@ -987,7 +985,6 @@ def error_estimates(
     if np.any(tt < 0):
         raise ValueError("error estimates need times t >= 0")
     m = None if force is None else _check_velocity_options("exact", vz, mass)
-    _params(inertia, torque, omega0)  # raises ValueError on bad input
     att, vel = _estimates(tt, inertia, torque, omega0, euler0, force, m, None, vz, engine, model)
     return (att[0], vel[0]) if scalar else (att, vel)
 
@@ -1008,10 +1005,11 @@ def _output_grid(tt, n: int):
 
 
 def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str, engine: str, model=None):
-    """The attitude (N,) and, with a force, velocity (N,) error estimates at the times ``tt`` (inputs already
-    checked): one grid for both (:func:`_drift_one`; the output times themselves where :func:`_output_grid`
-    takes them, with ``model``, the compiled model at them, if given), interpolated to the times."""
-    p = _params(inertia, torque, omega0)  # one case: the grid's size from its floats (the arrays only for numpy)
+    """The attitude (N,) and, with a force, velocity (N,) error estimates at the times ``tt`` (times and options
+    already checked; the case's inputs here, :func:`_params`'s ValueError): one grid for both
+    (:func:`_drift_one`; the output times themselves where :func:`_output_grid` takes them, with ``model``, the
+    compiled model at them, if given), interpolated to the times."""
+    p = _params(inertia, torque, omega0)  # raises ValueError on bad input; the grid's size from its floats
     hi = np.array([float(tt.max()) if tt.size else 0.0])
     n_rule = _grid_size_one(float(hi[0]), p)
     if n_grid is None and n_rule > MAX_ESTIMATE_GRID:
