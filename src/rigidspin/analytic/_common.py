@@ -368,12 +368,14 @@ def batch_engine(families, work: float) -> str:
     loading or compiling the kernels it still needs, so that many small batches switch too; the numpy path
     otherwise, a cold family compiled in the background for the calls after it). No family (numerical
     integration only): "numpy"."""
-    fams = [f for f in families if f in FAMILIES]
+    if not _numba_importable():
+        return "numpy"
     pin = _auto_pin()
-    if not fams or not _numba_importable():
-        return "numpy" if pin is None or not _numba_importable() else pin
     if pin is not None:
         return pin
+    fams = [f for f in families if f in FAMILIES]
+    if not fams:
+        return "numpy"
     need = [f for f in fams if f not in _loaded]
     if not need:
         return "numba"
