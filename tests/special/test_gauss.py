@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.special import roots_legendre
 
-from rigidspin.special import chirp
+from rigidspin.special import chirp, gauss
 from rigidspin.special.gauss import gauss_legendre, gauss_legendre_many
 
 
@@ -94,3 +94,20 @@ def test_chirp_tables_use_these_rules():
 def test_refusal():
     with pytest.raises(ValueError, match="n must be >= 2"):
         gauss_legendre(1)
+
+
+def test_shipped_table_is_this_computation():
+    """gauss_legendre.npz (read by gauss_legendre for n = 8, 16, ..., 440) holds _compute's rules, bit for bit, and
+    is what gauss_legendre returns: a stale or damaged file fails here (python -m rigidspin.special.gauss rewrites
+    it). The mpmath checks above (n = 8 .. 96, 440) then test the shipped numbers themselves."""
+    computed = gauss._compute(list(gauss.TABLE_NS))
+    shipped = gauss._read_table()
+    assert len(shipped) == len(gauss.TABLE_NS) == 55
+    for n, (t, w), (tc, wc) in zip(gauss.TABLE_NS, shipped, computed, strict=True):
+        assert t.shape == w.shape == (n,)
+        assert np.array_equal(t, tc) and np.array_equal(w, wc), n
+        t1, w1 = gauss_legendre(n)
+        assert np.array_equal(t1, tc) and np.array_equal(w1, wc), n
+    # a rule outside the table is computed as before
+    t, w = gauss_legendre(20)
+    assert np.array_equal(t, gauss._compute([20])[0][0]) and np.array_equal(w, gauss._compute([20])[0][1])

@@ -20,10 +20,17 @@ are then rounded once. The result is the correctly rounded pair for every n
 checked (8 .. 96 and 440).
 
 Cost: the recurrence is O(n^2) per rule; :func:`gauss_legendre_many` runs
-several rules in one pass (the 55 rules of 8 .. 440 nodes in about 0.3 s).
+several rules in one pass (the 55 rules of 8 .. 440 nodes in about 0.3 s). Those 55 rules
+(``n = 8, 16, ..., 440``: every rule of the chirp quadratures and their compiled kernel) ship
+precomputed in ``gauss_legendre.npz`` (their non-negative halves, 99 kB), written by
+``python -m rigidspin.special.gauss`` and read once, in about a millisecond, on first use: the
+0.3 s were paid by every process that loaded the compiled Beck & Longuski kernel. The tests
+check the file against this computation (the same bits) and against mpmath.
 """
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
@@ -34,18 +41,52 @@ from .eft import dd_add, dd_div, dd_mul, two_sum
 __all__ = ["gauss_legendre", "gauss_legendre_many"]
 
 
-#: rules computed so far, n -> (nodes, weights)
+#: rules computed (or read from the shipped table) so far, n -> (nodes, weights)
 _CACHE: dict[int, tuple[NDArray, NDArray]] = {}
+
+#: the rules shipped precomputed in :data:`TABLE_FILE` (:func:`_compute`'s numbers, tested)
+TABLE_NS = tuple(range(8, 441, 8))
+TABLE_FILE = Path(__file__).with_name("gauss_legendre.npz")
 
 
 def gauss_legendre_many(ns) -> list[tuple[NDArray, NDArray]]:
-    """``[gauss_legendre(n) for n in ns]``, the rules not yet computed in one vectorised pass (the same numbers)."""
+    """``[gauss_legendre(n) for n in ns]``: the rules of the shipped table read from it (all of them, once), the
+    others not yet computed in one vectorised pass (the same numbers)."""
     ns = [int(n) for n in ns]
     todo = sorted({n for n in ns if n not in _CACHE})
+    if todo and TABLE_NS[0] not in _CACHE and not set(todo).isdisjoint(TABLE_NS):
+        _CACHE.update(zip(TABLE_NS, _read_table(), strict=True))
+        todo = [n for n in todo if n not in _CACHE]
     if todo:
         for n, rule in zip(todo, _compute(todo), strict=True):
             _CACHE[n] = rule
     return [_CACHE[n] for n in ns]
+
+
+def _read_table(path: Path = TABLE_FILE) -> list[tuple[NDArray, NDArray]]:
+    """The rules of :data:`TABLE_NS` from their non-negative halves in ``path`` (every n even: the rule is
+    symmetric, ``t = -t[::-1]``, ``w = w[::-1]``, exactly)."""
+    with np.load(path, allow_pickle=False) as f:
+        half_t, half_w = f["nodes"], f["weights"]
+    out = []
+    for s in np.split(np.arange(half_t.size), np.cumsum([n // 2 for n in TABLE_NS])[:-1]):
+        t_ = np.concatenate([-half_t[s][::-1], half_t[s]])
+        w_ = np.concatenate([half_w[s][::-1], half_w[s]])
+        t_.setflags(write=False)
+        w_.setflags(write=False)
+        out.append((t_, w_))
+    return out
+
+
+def write_table(path: Path = TABLE_FILE) -> None:
+    """Compute the rules of :data:`TABLE_NS` (:func:`_compute`) and write their non-negative halves to ``path``."""
+    rules = _compute(list(TABLE_NS))
+    for (t_, w_), n in zip(rules, TABLE_NS, strict=True):
+        if not (np.array_equal(t_, -t_[::-1]) and np.array_equal(w_, w_[::-1]) and t_[n // 2] > 0):
+            raise ArithmeticError(f"gauss_legendre({n}) is not exactly symmetric: not stored as a half")
+    halves = [(t_[n // 2:], w_[n // 2:]) for (t_, w_), n in zip(rules, TABLE_NS, strict=True)]
+    np.savez_compressed(path, nodes=np.concatenate([h[0] for h in halves]),
+                        weights=np.concatenate([h[1] for h in halves]))
 
 
 def _compute(ns: list[int]) -> list[tuple[NDArray, NDArray]]:
@@ -90,3 +131,8 @@ def _compute(ns: list[int]) -> list[tuple[NDArray, NDArray]]:
 def gauss_legendre(n: int) -> tuple[NDArray, NDArray]:
     """n-point Gauss-Legendre nodes (ascending) and weights on [-1, 1], rounded correctly (read-only arrays)."""
     return gauss_legendre_many([n])[0]
+
+
+if __name__ == "__main__":  # python -m rigidspin.special.gauss: (re)write the shipped table
+    write_table()
+    print(f"wrote {TABLE_FILE} ({TABLE_FILE.stat().st_size} bytes): Gauss-Legendre n = {TABLE_NS[0]} .. {TABLE_NS[-1]}")
