@@ -79,3 +79,24 @@ def test_theorem3_says_when_it_replaced_the_rate():
     rate = float((Fraction(I3) - Fraction(I)) * Fraction(r0) / Fraction(I))
     ok = rigidspin.Case(inertia=[I, I, I3], torque_rotating=(1e-3, rate, 0.0), omega0=[0.1, 0.0, r0], t=[0.0, 1.0])
     assert not [x for x in rigidspin.solve(ok).warnings if x.startswith("torque.rotating.rate")]
+
+
+def test_theorem3_resonance_offset_is_the_exact_rational():
+    """registry._resonance_offset (integer ratios) against fractions.Fraction, bit for bit: random doubles over
+    many decades, unequal transverse moments, rates on and near the resonance, both signs."""
+    from fractions import Fraction
+
+    from rigidspin.analytic.registry import _resonance_offset
+
+    rng = np.random.default_rng(20261224)
+    for _ in range(3000):
+        I1, I2, I3 = 10.0 ** rng.uniform(-6, 8, 3)
+        if rng.random() < 0.5:
+            I2 = I1 * (1 + rng.integers(-3, 4) * 2.0**-52)
+        r0 = float(rng.choice([-1, 1]) * 10.0 ** rng.uniform(-8, 3))
+        Iq = (Fraction(I1) + Fraction(I2)) / 2
+        res = (Fraction(I3) - Iq) * Fraction(r0) / Iq
+        rate = float(res) * (1 + rng.integers(-2, 3) * 2.0**-53) if rng.random() < 0.7 else float(rng.normal())
+        want = float(Fraction(rate) - res)
+        got = _resonance_offset(rate, I1, I2, I3, r0)
+        assert got == want and np.signbit(got) == np.signbit(want), (rate, I1, I2, I3, r0)

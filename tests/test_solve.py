@@ -8,6 +8,7 @@ import pytest
 
 import rigidspin
 from rigidspin import MethodError, solve
+from rigidspin.case import CaseError
 
 
 def test_numerical_trajectory_fields():
@@ -165,3 +166,23 @@ def test_verify_skipped_where_integration_is_refused():
     assert json.loads(tr.to_json())["verify"]["skipped"] == tr.extra["verify"]["skipped"]
     ok = rigidspin.solve(rigidspin.example("romano-theorem5"), verify=True)
     assert ok.extra["verify"]["attitude"] < 1e-9 and len(ok.extra["verify"]["times"]) == 5
+
+
+@pytest.mark.parametrize("inertia, omega0, t_end", [
+    ([1e200, 1e200, 1e200], [1e200, 0.0, 0.0], 1.0),  # |I omega0| itself overflows
+    ([1e150, 1e150, 1e150], [1e10, 0.0, 0.0], 1.0),  # |H|^2 I_max overflows (|H| = 1e160 finite)
+    ([1e-10, 1.0, 1.0], [0.0, 0.0, 1e100], 1e200),  # only the angle turned |H|/I_min t overflows
+])
+def test_unrepresentable_motion_is_refused_naming_the_fields(inertia, omega0, t_end):
+    case = rigidspin.Case(inertia=inertia, omega0=omega0, t=[0.0, t_end])
+    with pytest.raises(CaseError, match=r"^initial\.omega, time \(the last output time\): the angular momentum or "
+                                        r"the angle turned by t = .* overflows double precision"):
+        rigidspin.solve(case)
+
+
+def test_representable_extremes_are_solved():
+    """Inside _check_representable's limits although the rate is huge: |H| = 1e140, |H|^2 I_max = 1e270, the angle
+    turned 1e-10 rad: solved, finite."""
+    case = rigidspin.Case(inertia=[1e-10, 1e-10, 1e-10], omega0=[1e150, 0.0, 0.0], t=[0.0, 1e-160])
+    tr = rigidspin.solve(case)
+    assert tr.solution == "romano2008.theorem1" and np.isfinite(tr.R_NB).all()

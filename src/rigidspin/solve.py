@@ -31,6 +31,7 @@ an independent tight integration.
 from __future__ import annotations
 
 import logging
+import math
 import time as _time
 from dataclasses import replace
 
@@ -516,14 +517,15 @@ def _torque_norm(case: Case) -> float:
 def _check_representable(case: Case) -> None:
     """Refuse, naming the fields, a case whose angular momentum or angle turned overflows double precision
     (every method would return NaN or fail on a NaN phase there)."""
-    I = case.inertia
+    I = case.inertia.tolist()  # Python floats: a tenth of numpy's cost on three numbers (it runs on every solve)
+    hx, hy, hz = (i * w for i, w in zip(I, case.omega0.tolist(), strict=True))
     M = _torque_norm(case)
-    T = float(np.max(case.t, initial=0.0))
-    with np.errstate(over="ignore", invalid="ignore"):
-        h = float(np.linalg.norm(I * case.omega0)) + M * T
-        turn = h / float(I.min()) * T
-        sq = h * h * float(I.max())
-    if not (np.isfinite(h) and np.isfinite(turn) and np.isfinite(sq)):
+    T = float(case.t.max()) if case.t.size else 0.0  # the times are finite and >= 0 (Case)
+    # float products overflow to inf (no exception), as numpy's did here with its warnings silenced
+    h = math.sqrt(hx * hx + hy * hy + hz * hz) + M * T
+    turn = h / min(I) * T
+    sq = h * h * max(I)
+    if not (math.isfinite(h) and math.isfinite(turn) and math.isfinite(sq)):
         raise CaseError(f"initial.omega, time (the last output time): the angular momentum or the angle turned by "
                         f"t = {T:.3g} s overflows double precision (|I omega0| + |M| t = {h:.3g} kg m^2/s); no method "
                         "can represent this motion")

@@ -8,9 +8,6 @@ onto their arguments, says when each applies, and packs a
 
 from __future__ import annotations
 
-from dataclasses import replace
-from fractions import Fraction
-
 import numpy as np
 
 from ..case import Case
@@ -71,7 +68,7 @@ def _romano_applies(kind: str):
     return applies
 
 
-def _pack(case: Case, solution: str, omega, R_NB) -> Trajectory:
+def _pack(case: Case, solution: str, omega, R_NB, warnings: tuple[str, ...] = ()) -> Trajectory:
     return Trajectory(
         t=case.t,
         omega=omega,
@@ -79,6 +76,7 @@ def _pack(case: Case, solution: str, omega, R_NB) -> Trajectory:
         method="exact",
         solution=solution,
         exact_parts=("omega", "attitude"),
+        warnings=warnings,
         case_name=case.name,
     )
 
@@ -113,24 +111,34 @@ def _run_theorem3(case: Case) -> Trajectory:
     I, I3 = _transverse(case)
     m, rate, phase = case.torque_rotating  # the rate was matched by classify(), to MATCH_RTOL
     omega, R = axisymmetric.theorem3(case.t, I, I3, m, phase, case.omega0, case.R0)
-    tr = _pack(case, "romano2008.theorem3", omega, R)
-    exact_rate = axisymmetric.theorem3_rate(I, I3, float(case.omega0[2]))
     # the difference to (I3 - I) r0 / I of the given doubles, in exact rational arithmetic (its rounding to a
     # double differs by an ulp with the order of operations)
-    I_q = (Fraction(float(case.inertia[0])) + Fraction(float(case.inertia[1]))) / 2
-    d = float(Fraction(float(rate)) - (Fraction(I3) - I_q) * Fraction(float(case.omega0[2])) / I_q)
+    d = _resonance_offset(rate, case.inertia[0], case.inertia[1], I3, case.omega0[2])
+    warnings: tuple[str, ...] = ()
     if d != 0.0:
         # Near this resonance the motion is ill-conditioned in the rate: say what was replaced, and from when
         # the replacement matters (the torque's phase then differs from the stated one by |d| t).
         T = float(case.t[-1])
-        tr = replace(tr, warnings=(*tr.warnings, (
+        exact_rate = axisymmetric.theorem3_rate(I, I3, float(case.omega0[2]))
+        warnings = ((
             f"torque.rotating.rate = {float(rate)!r} rad/s differs from Theorem 3's resonance (I3 - I)/I r0 "
             f"(~{exact_rate!r} rad/s) by {d:.3g} rad/s in exact arithmetic on the given values (within the "
             f"tolerance {MATCH_RTOL:g} x |I3 - I|/I |omega0| used for 'equal'); the solution is that of the exact "
             f"resonance: the torque's phase then departs from the stated one by |d| t, "
             f"1e-12 rad at t = {1e-12 / abs(d):.3g} s and {abs(d) * T:.3g} rad at t = {T:.6g} s, and near this "
-            "resonance the motion is sensitive to the rate")))
-    return tr
+            "resonance the motion is sensitive to the rate"),)
+    return _pack(case, "romano2008.theorem3", omega, R, warnings)
+
+
+def _resonance_offset(rate, I1, I2, I3, r0) -> float:
+    """``rate - (I3 - Iq) r0 / Iq`` with ``Iq = (I1 + I2)/2``, of the given doubles in exact rational arithmetic,
+    rounded once: ``(rate (I1 + I2) - (2 I3 - I1 - I2) r0) / (I1 + I2)`` on their integer ratios (Python's int
+    division rounds correctly, so this is the float of the same rational as with ``fractions.Fraction``, tested
+    bit for bit, at a fifth of its cost: it ran on every Theorem 3 solve)."""
+    (nr, dr), (n1, d1), (n2, d2), (n3, d3), (n0, d0) = (float(v).as_integer_ratio() for v in (rate, I1, I2, I3, r0))
+    a, b = n1 * d2 + n2 * d1, d1 * d2  # I1 + I2 = a / b
+    # rate - (2 I3 - (I1 + I2)) r0 / (I1 + I2) = nr/dr - (2 n3 b - a d3) n0 / (d3 d0 a)
+    return (nr * d3 * d0 * a - (2 * n3 * b - a * d3) * n0 * dr) / (dr * d3 * d0 * a)
 
 
 def _run_theorem4(case: Case) -> Trajectory:
