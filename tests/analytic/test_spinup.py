@@ -447,3 +447,26 @@ def test_zero_order_batch_rows_equal_zero_order():
     tf = rng.uniform(0, 300, K)[:, None]
     out1, _ = zero_order_batch(tf, I, M, w)
     assert np.abs(out1[0, 0] - zero_order(tf[0, 0], I[0], M[0], w[0])).max() <= 1e-13
+
+
+def test_spinup_parameters_last_case_cache_follows_the_values():
+    """spinup_parameters keeps the last case's result: a changed value (even in the same array, mutated in place)
+    or -0.0 for 0.0 is another case; alternating cases each get their own parameters."""
+    from rigidspin.analytic import spinup as sp
+
+    I = np.array([2985.0, 2729.0, 4183.0])
+    M = np.array([-1.253, -1.494, 13.5])
+    w0 = np.array([0.0, 0.0, 0.33])
+    a = sp.spinup_parameters(I, M, w0)
+    assert sp.spinup_parameters(I, M, w0) is a  # the same case: the kept result
+    M[2] = 27.0
+    b = sp.spinup_parameters(I, M, w0)
+    assert b.dtau_dt == 27.0 / 4183.0 and b.rho == a.rho / 2
+    M[2] = 13.5
+    assert sp.spinup_parameters(I, M, w0) == a
+    fresh = sp._spinup_parameters(I, M, np.array([-0.0, 0.0, 0.33]))
+    assert sp.spinup_parameters(I, M, [-0.0, 0.0, 0.33]) == fresh
+    with pytest.raises(ValueError, match="largest \\(or least\\)"):
+        sp.spinup_parameters([1.0, 3.0, 2.0], M, w0)  # refusals are not kept: raised every time
+    with pytest.raises(ValueError, match="largest \\(or least\\)"):
+        sp.spinup_parameters([1.0, 3.0, 2.0], M, w0)

@@ -144,9 +144,9 @@ def _as_inputs(inertia, torque, omega0):
             f"inertia, torque and omega0 must each have 3 components; got "
             f"{I.size}, {M.size}, {w0.size}"
         )
-    if not (np.all(np.isfinite(I)) and np.all(np.isfinite(M)) and np.all(np.isfinite(w0))):
+    if not (np.isfinite(I).all() and np.isfinite(M).all() and np.isfinite(w0).all()):
         raise ValueError("inertia, torque and omega0 must be finite")
-    if np.any(I <= 0):
+    if (I <= 0).any():
         raise ValueError(f"principal moments of inertia must be > 0, got {I.tolist()}")
     return I, M, w0
 
@@ -176,6 +176,23 @@ def spinup_parameters(inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike) 
         ``rigidspin.analytic.spherical``).
     """
     I, M, w0 = _as_inputs(inertia, torque, omega0)
+    global _LAST_PARAMETERS
+    key = (I.tobytes(), M.tobytes(), w0.tobytes())
+    last = _LAST_PARAMETERS
+    if last is not None and last[0] == key:  # one solve asks three times about one case
+        return last[1]
+    p = _spinup_parameters(I, M, w0)
+    _LAST_PARAMETERS = (key, p)  # one assignment of one tuple: safe between threads
+    return p
+
+
+#: The last case's (inputs' bytes, SpinupParameters; an immutable NamedTuple): a solve of the zero order asks for
+#: them three times (its applicability, error bound and validity checks), 15-20 us each.
+_LAST_PARAMETERS: tuple | None = None
+
+
+def _spinup_parameters(I, M, w0) -> SpinupParameters:
+    """:func:`spinup_parameters` of checked (3,) arrays."""
     I1, I2, I3 = I
     M1, M2, M3 = M
     # T&L Eq. 5c
@@ -706,11 +723,8 @@ def zero_order_error_bound(
     if p.dtau_dt != 0.0 and np.abs(p.G) > 0:
         forced = np.minimum(forced, 2 * FRESNEL_E_MAX * np.abs(p.F) * np.sqrt(np.pi / abs(p.rho)))
     Om_max = np.abs(p.Omega_init) + forced
-    B1 = np.maximum.reduce([
-        I1 * Om_max / p.sqrt_k2,
-        I2 * Om_max / p.sqrt_k1,
-        np.maximum(abs(I3 * w0[2]), np.abs(I3 * w0[2] + M[2] * t1)),
-    ])
+    B1 = np.maximum(np.maximum(I1 * Om_max / p.sqrt_k2, I2 * Om_max / p.sqrt_k1),
+                    np.maximum(abs(I3 * w0[2]), np.abs(I3 * w0[2] + M[2] * t1)))  # (max is exact: any order)
     B0 = np.maximum(B, B1)
     L = 3.0 * max(abs(a1), abs(a2)) * B0  # L = 3R
     K = 1.0 / I.min()  # Cor. 4.1
