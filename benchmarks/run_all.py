@@ -405,12 +405,17 @@ def batch() -> None:
         inertia = case.inertia * (1 + 0.01 * rng.normal(size=(K, 3)))
         torque = case.torque_body * (1 + 0.05 * rng.normal(size=(K, 3)))
         omega0 = case.omega0 + 1e-3 * rng.normal(size=(K, 3))
-        t0 = time.perf_counter()
-        b = solve_batch(case, "zero-order", inertia=inertia, torque=torque, omega0=omega0, t=case.t[-1:])
-        el = time.perf_counter() - t0
+        # best of 5 calls at K = 1e3 (one call, ~5 ms, is as noisy as this VM: 1.2-1.7x the per-case cost at 1e5
+        # in single timings), of 3 at 1e5, one at 1e6 (4-5 s)
+        el = np.inf
+        for _ in range(5 if K <= 1_000 else 3 if K <= 100_000 else 1):
+            t0 = time.perf_counter()
+            b = solve_batch(case, "zero-order", inertia=inertia, torque=torque, omega0=omega0, t=case.t[-1:])
+            el = min(el, time.perf_counter() - t0)
         mem = peak_mib(lambda: solve_batch(case, "zero-order", inertia=inertia, torque=torque, omega0=omega0,
                                            t=case.t[-1:]))
-        say(f"- K = {K:>9,}: {el:.2f} s, {el / K * 1e6:.2f} us per case, {int(b.ok.sum())} ok ({b.solution}); "
+        say(f"- K = {K:>9,}: {el:.3f} s (best of {5 if K <= 1_000 else 3 if K <= 100_000 else 1}), "
+            f"{el / K * 1e6:.2f} us per case, {int(b.ok.sum())} ok ({b.solution}); "
             f"peak Python memory {mem:.0f} MiB ({mem * 2**20 / K:.0f} bytes per case)")
         if el > 60:
             break

@@ -237,3 +237,28 @@ def test_disperse_cli_refuses_bad_input_in_one_line(tmp_path, capsys, text, fiel
     assert err.startswith(f"rigidspin: error: {field}") and err.count("\n") == 1
     assert main(["disperse", "galileo-spinup", "--dispersion", str(spec), "-o", str(tmp_path / "o.txt")]) == 2
     assert "-o " in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("frame", ["identity", "R0", "euler312_0"])
+def test_zero_order_final_states_equal_single_solves_in_every_frame(frame):
+    """The zero order's vectorised final states (registry._batch_zero_order) against one solve per sample, with
+    the initial attitude as the identity, as a rotated R0 (the angles then measured from the frame N' = R0 and
+    turned into N, velocity too) and as Beck & Longuski's own initial angles. Tolerances: attitude 1e-13 rad,
+    omega 1e-14 rad/s, velocity 1e-12 m/s (|v| ~ 1 m/s here; the compiled batch kernel and the single solve are
+    two implementations of the same formulas, equal to round-off)."""
+    from rigidspin.rotations import dcm_from_euler312
+
+    case = rigidspin.example("galileo-spinup")
+    extra = {"identity": {}, "R0": {"R0": dcm_from_euler312(np.array([0.3, -0.2, 1.1]))},
+             "euler312_0": {"euler312_0": np.array([0.01, -0.02, 0.5]), "R0": None}}[frame]
+    case = case.replace(t=case.t[-1:], v0=np.array([1.0, -2.0, 0.5]), **extra)
+    rng = np.random.default_rng(7)
+    I = case.inertia * (1 + 0.01 * rng.normal(size=(6, 3)))
+    M = case.torque_body * (1 + 0.05 * rng.normal(size=(6, 3)))
+    b = solve_batch(case, "zero-order", inertia=I, torque=M)
+    assert b.ok.all()
+    for k in range(6):
+        tr = rigidspin.solve(case.replace(inertia=I[k], torque_body=M[k]), "zero-order")
+        assert rotation_angle_between(b.R_NB[k, -1], tr.R_NB[-1]) < 1e-13
+        assert np.abs(b.omega[k, -1] - tr.omega[-1]).max() < 1e-14
+        assert np.abs(b.velocity[k, -1] - tr.velocity[-1]).max() < 1e-12

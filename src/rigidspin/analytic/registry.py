@@ -475,8 +475,11 @@ def _batch_zero_order(case: Case, params: dict, estimate: bool = False) -> dict 
         case.t[0], params.get("inertia", case.inertia), params.get("torque", case.torque_at_zero),
         params.get("omega0", case.omega0), force=force, mass=mass if force is not None else None,
         euler0=e0, v0=R_frame.T @ case.v0, fresnel=case.fresnel, vz=case.axial_velocity, estimate=estimate)
-    R_NB = R_frame @ dcm_from_euler312(out["euler312"])  # Beck & Longuski Eq. 47
-    vel = None if out["velocity"] is None else out["velocity"] @ R_frame.T
+    R_NB = dcm_from_euler312(out["euler312"])  # Beck & Longuski Eq. 47
+    vel = out["velocity"]
+    if not np.array_equal(R_frame, np.eye(3)):  # angles from a rotated frame N' (as _beck_attitude_velocity: an
+        R_NB = R_frame @ R_NB  # identity frame, the usual one, costs no stacked matmul, 0.15 ms at K = 1e3)
+        vel = None if vel is None else vel @ R_frame.T
     errors = dict(out["errors"])
     for k in np.flatnonzero(~(np.abs(out["euler312"][:, 2]) < MAX_PHASE) & np.isfinite(out["euler312"][:, 2])):
         errors.setdefault(int(k), f"sample {k}: {phase_error(name='phi_z')}")
