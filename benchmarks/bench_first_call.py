@@ -1,6 +1,7 @@
 """First calls in a fresh environment: each user-facing operation in a new process with an empty numba cache
 (``NUMBA_CACHE_DIR`` a new folder, ``RIGIDSPIN_ENGINE`` unset: what ``pip install rigidspin`` gives), then the
-same in a new process once the background compile it started is done, then with ``rigidspin compile`` run ahead.
+same in a new process once the background compile it started is done, then with ``rigidspin compile`` run ahead;
+last, the cache load of each kernel family in a new process (numba's own start apart).
 
 Writes ``benchmarks/first_call_results.txt`` (included in docs/speed.md). About 4 minutes on 2 cores (each
 family is compiled twice: once in the background, once by ``rigidspin compile``).
@@ -66,6 +67,38 @@ def _run(code: str, env: dict) -> tuple[float, float, float, str, str]:
     return wall, float(imp), float(call), loaded, compiling
 
 
+#: A new process with a warm cache loading the three kernel families in turn (RIGIDSPIN_ENGINE=numba): numba's
+#: import, then each family's first solve (the first one also sets up numba's CPU target, once per process).
+_LOADS = """
+import os, sys, time
+import numpy as np, scipy.special, scipy.integrate
+import rigidspin
+from rigidspin.analytic import axisymmetric, spherical, spinup, thrusting, torque_free
+os.environ["RIGIDSPIN_ENGINE"] = "numba"
+ex = {{"spherical": ("romano-theorem2", "exact"), "torque_free": ("tumbling-asteroid", "exact"),
+      "thrusting": ("galileo-spinup", "zero-order")}}
+cases = {{f: rigidspin.example(n) for f, (n, _m) in ex.items()}}
+t0 = time.perf_counter()
+import numba
+out = [f"{{time.perf_counter() - t0:.3f}}"]
+for f in {order!r}:
+    t0 = time.perf_counter()
+    rigidspin.solve(cases[f], ex[f][1])
+    out.append(f"{{f}}={{time.perf_counter() - t0:.3f}}")
+print(" ".join(out))
+"""
+
+
+def _loads(env: dict, order: tuple[str, ...]) -> str:
+    r = subprocess.run([sys.executable, "-c", _LOADS.format(order=order)], env=env, capture_output=True, text=True,
+                       timeout=600)
+    if r.returncode != 0:
+        raise RuntimeError(r.stderr)
+    imp, *fams = r.stdout.split()
+    return f"numba import {imp} s; first solve on " + ", then ".join(
+        f"{f.split('=')[0]} {f.split('=')[1]} s" for f in fams)
+
+
 def _wait_for_compiles(env: dict) -> float:
     """Wait until no background compile holds its lock (their lock files name the cache folder)."""
     from rigidspin.analytic import _common
@@ -116,6 +149,12 @@ def main() -> None:
         for label, code in OPS:
             wall, _imp, call, loaded, compiling = _run(code, env)
             lines.append(f"{label:56s} {'after rigidspin compile':22s} {wall:7.2f} {call:7.2f}  {loaded} / {compiling}")
+            print(lines[-1], flush=True)
+        lines.append("# cache load in a new process (warm cache, RIGIDSPIN_ENGINE=numba; the first family's solve also "
+                     "sets up numba's CPU target, once per process):")
+        for order in (("spherical", "torque_free", "thrusting"), ("thrusting", "spherical", "torque_free"),
+                      ("torque_free", "thrusting", "spherical")):
+            lines.append(_loads(env, order))
             print(lines[-1], flush=True)
     (HERE / "first_call_results.txt").write_text("\n".join(lines) + "\n")
 
