@@ -20,3 +20,14 @@ def best_time(fn, repeat: int = 5, min_time: float = 0.2) -> float:
                 break
         best = min(best, el / n)
     return best
+
+
+def interleaved(fns: dict, rounds: int = 5, min_time: float = 0.2) -> dict:
+    """Seconds per call of each of ``fns`` (name -> function), timed in turn, round after round: the best over the
+    rounds of each one's :func:`best_time` window. A burst of load on the machine then falls on every row alike,
+    not on one of them, and a ratio of two rows is one of the same rounds."""
+    best = dict.fromkeys(fns, np.inf)
+    for _ in range(rounds):
+        for name, fn in fns.items():
+            best[name] = min(best[name], best_time(fn, repeat=1, min_time=min_time))
+    return best

@@ -31,7 +31,7 @@ sys.path.insert(0, str(HERE))
 import _basilisk  # noqa: E402
 import _floor  # noqa: E402
 import _plain_ivp  # noqa: E402
-from _timing import best_time  # noqa: E402
+from _timing import best_time, interleaved  # noqa: E402
 
 import rigidspin  # noqa: E402
 from rigidspin.analytic import torque_free  # noqa: E402
@@ -127,11 +127,16 @@ def tune_basilisk(case, target, ref_at):
         if ref.velocity is not None:
             err["velocity"] = float(np.max(np.linalg.norm(v - ref.velocity, axis=1)))
         if meets(err, target):
-            el = min(el, best_time(lambda: _basilisk.run(case, dt, sample_every=case.t[-1] / len(case.t)), repeat=3))
             return dt, err, el
         if el > 30:
             break
     return None, err, el
+
+
+def basilisk_run(case, dt):
+    """The timed Basilisk run: RK4 at ``dt``, recording at the case's own output spacing (the tuning runs record
+    every max(dt, T/200) s, fewer samples: 10-20 % cheaper, so their time is not the one reported)."""
+    return lambda: _basilisk.run(case, dt, sample_every=case.t[-1] / len(case.t))
 
 
 def fmt_err(e: dict[str, float]) -> str:
@@ -155,31 +160,36 @@ def matched(name: str, case, method: str, floor: dict[str, float]) -> dict[str, 
     if tr.exact:
         ref = tr
     target = {k: max(v, floor.get(k, 0.0)) for k, v in err.items()}
-    t_an = best_time(lambda: rigidspin.solve(case, method))
-    say(f"analytic `{method}` ({tr.solution}): {t_an * 1e3:.3f} ms for {len(case.t)} output times; "
-        f"error vs full equations: {fmt_err(err)}")
     rtol, e_d, ok = tune_dop853(case, target, ref)
-    t_d = best_time(lambda: _plain_ivp.dop853(case, rtol), repeat=3)
-    t_an = min(t_an, best_time(lambda: rigidspin.solve(case, method)))  # interleaved: the best of both runs
-    how = "loosest meeting that accuracy" if ok else "tightest tried; does not quite meet it"
-    say(f"plain scipy solve_ivp DOP853 (benchmarks/_plain_ivp.py) at rtol {rtol:g} ({how}): {t_d * 1e3:.2f} ms; "
-        f"error {fmt_err(e_d)}")
-    rows = [("analytic", t_an, 1.0), ("DOP853", t_d, t_d / t_an)]
+    fns = {"analytic": lambda: rigidspin.solve(case, method), "DOP853": lambda: _plain_ivp.dop853(case, rtol)}
+    dt = None
     if _basilisk.available():
         def ref_at(t):
             c = case.replace(t=t)
             return rigidspin.solve(c, method) if tr.exact else numerical_reference(c, rtol=1e-13)
 
         dt, e_b, t_b = tune_basilisk(case, target, ref_at)
-        if dt is None:
-            say(f"Basilisk RK4: no step met the accuracy; the last tried took {t_b:.1f} s with error "
-                f"{fmt_err(e_b)} (so its ratio is > {t_b / t_an:.0f}x)")
-        else:
-            say(f"Basilisk RK4 at dt = {dt:g} s (largest meeting that accuracy): {t_b * 1e3:.2f} ms; "
-                f"error {fmt_err(e_b)}")
-            rows.append(("Basilisk RK4", t_b, t_b / t_an))
-    else:
+        if dt is not None:
+            fns["Basilisk RK4"] = basilisk_run(case, dt)
+    # the peers tuned: every row timed in the same rounds (interleaved), 5 rounds of each one's 0.2 s window
+    times = interleaved(fns)
+    t_an, t_d = times["analytic"], times["DOP853"]
+    say(f"analytic `{method}` ({tr.solution}): {t_an * 1e3:.3f} ms for {len(case.t)} output times; "
+        f"error vs full equations: {fmt_err(err)}")
+    how = "loosest meeting that accuracy" if ok else "tightest tried; does not quite meet it"
+    say(f"plain scipy solve_ivp DOP853 (benchmarks/_plain_ivp.py) at rtol {rtol:g} ({how}): {t_d * 1e3:.2f} ms; "
+        f"error {fmt_err(e_d)}")
+    rows = [("analytic", t_an, 1.0), ("DOP853", t_d, t_d / t_an)]
+    if not _basilisk.available():
         say("Basilisk: not installed (pip install -e '.[bench]')")
+    elif dt is None:
+        say(f"Basilisk RK4: no step met the accuracy; the last tried took {t_b:.1f} s with error "
+            f"{fmt_err(e_b)} (so its ratio is > {t_b / t_an:.0f}x)")
+    else:
+        t_b = times["Basilisk RK4"]
+        say(f"Basilisk RK4 at dt = {dt:g} s (largest meeting that accuracy): {t_b * 1e3:.2f} ms; "
+            f"error {fmt_err(e_b)}")
+        rows.append(("Basilisk RK4", t_b, t_b / t_an))
     mem = {"analytic": peak_mib(lambda: rigidspin.solve(case, method)),
            "DOP853": peak_mib(lambda: _plain_ivp.dop853(case, rtol))}
     works = {"analytic": f"rigidspin.solve(case, {method!r})",
@@ -315,8 +325,9 @@ def exact_table() -> None:
             err = _plain_ivp.errors(_plain_ivp.dop853(case, rtol), tr)
         else:
             rtol, err, met = tune_dop853(case, {"attitude": 1e-10, "omega": 1e-12 * w}, tr)
-        t_d = best_time(lambda: _plain_ivp.dop853(case, rtol), repeat=3)
-        t_a = best_time(lambda: rigidspin.solve(case, "exact"))
+        times = interleaved({"dop853": lambda: _plain_ivp.dop853(case, rtol),
+                             "analytic": lambda: rigidspin.solve(case, "exact")}, rounds=3)
+        t_d, t_a = times["dop853"], times["analytic"]
         say(f"| {label} | {tr.solution} | {case.t.size} | {revs:.0f} | {t_a * 1e3:.2f} ms | {t_d * 1e3:.1f} ms "
             f"({rtol:g}{'' if met else ', tightest tried'}) | {err['attitude']:.1e} rad, "
             f"{err['omega'] / w:.1e} rel | {t_d / t_a:.0f}x |")
@@ -353,9 +364,8 @@ def timeline() -> None:
 
     W, R = plain(1e-13)
     e_d = float(np.max(rotation_angle_between(R, tr.R_NB)))
-    t_an = best_time(lambda: rigidspin.solve(case))
-    t_d = best_time(lambda: plain(1e-13), repeat=2, min_time=0.0)
-    t_an = min(t_an, best_time(lambda: rigidspin.solve(case)))
+    times = interleaved({"analytic": lambda: rigidspin.solve(case), "dop853": lambda: plain(1e-13)}, rounds=2)
+    t_an, t_d = times["analytic"], times["dop853"]
     say(f"rigidspin ({tr.solution}, {revs:.0f} revolutions, accumulated attitude figure "
         f"{tr.error_bound['attitude'].max():.1e} rad): {t_an * 1e3:.2f} ms; plain solve_ivp DOP853 at rtol 1e-13, "
         f"segment by segment: {t_d * 1e3:.0f} ms (its attitude {e_d:.1e} rad from the closed forms): "
