@@ -92,7 +92,7 @@ def _inertia(I, I3):
 
 def _omega0(omega0):
     w = np.asarray(omega0, dtype=float)
-    if w.shape != (3,) or not np.all(np.isfinite(w)):
+    if w.shape != (3,) or not np.isfinite(w).all():
         raise ValueError(f"omega0 must be 3 finite numbers (rad/s), got {omega0!r}")
     return w
 
@@ -101,7 +101,7 @@ def _rot0(R0):
     if R0 is None:
         return np.eye(3)
     R = np.asarray(R0, dtype=float)
-    if R.shape != (3, 3) or not np.all(np.isfinite(R)):
+    if R.shape != (3, 3) or not np.isfinite(R).all():
         raise ValueError(f"R0 must be a finite 3x3 rotation matrix, got shape {R.shape}")
     err = float(orthonormality_error(R))
     if err > 1e-9:
@@ -209,7 +209,7 @@ def theorem2(
     tt, scalar = as_times(t)
     I, I3 = _inertia(I, I3)
     M3 = float(M3)
-    p0, q0, r0 = _omega0(omega0)
+    p0, q0, r0 = _omega0(omega0).tolist()  # Python floats: the scalar double-double steps 4x cheaper
     R0 = _rot0(R0)
     eng = _engine(engine, tt)
     U3 = M3 / I  # Romano Eq. 44: U_3 = m_3 / I
@@ -288,7 +288,7 @@ def theorem3(
     I, I3 = _inertia(I, I3)
     m = float(magnitude)
     phase = float(phase)
-    p0, q0, r0 = _omega0(omega0)
+    p0, q0, r0 = _omega0(omega0).tolist()
     R0 = _rot0(R0)
     U = m / I  # Romano Eq. 55: U = m / I
     # With rate = -omega_e, M_B = rot_z(-f) m [cos phase, sin phase, 0] (Eq. 53 with
@@ -417,7 +417,7 @@ def theorem5(
     """
     tt, scalar = as_times(t)
     I, I3 = _inertia(I, I3)
-    p0, q0, r0 = _omega0(omega0)
+    p0, q0, r0 = _omega0(omega0).tolist()
     R0 = _rot0(R0)
     zero = np.zeros_like(tt)
     # Romano Eq. 32: S omega_SN(0) = [p0, q0, I3/I r0], constant (Eq. 61: h = h0)
