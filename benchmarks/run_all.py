@@ -364,7 +364,7 @@ def timeline() -> None:
 
     W, R = plain(1e-13)
     e_d = float(np.max(rotation_angle_between(R, tr.R_NB)))
-    times = interleaved({"analytic": lambda: rigidspin.solve(case), "dop853": lambda: plain(1e-13)}, rounds=2)
+    times = interleaved({"analytic": lambda: rigidspin.solve(case), "dop853": lambda: plain(1e-13)}, rounds=4)
     t_an, t_d = times["analytic"], times["dop853"]
     say(f"rigidspin ({tr.solution}, {revs:.0f} revolutions, accumulated attitude figure "
         f"{tr.error_bound['attitude'].max():.1e} rad): {t_an * 1e3:.2f} ms; plain solve_ivp DOP853 at rtol 1e-13, "
