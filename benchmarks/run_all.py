@@ -244,16 +244,19 @@ def horizon() -> None:
         + "---|" * len(times) + "---|")
     for label, name, method in cases:
         base = rigidspin.example(name)
-        ts, cells = [], []
+        fns, cells = {}, {}
         for T in times:
             c = base.replace(t=[T])
             try:
                 rigidspin.solve(c, method)
             except Exception as exc:  # a refusal is reported as such, with its reason
-                cells.append(f"refused ({str(exc).splitlines()[0][:60]})")
+                cells[T] = f"refused ({str(exc).splitlines()[0][:60]})"
                 continue
-            ts.append(best_time(lambda: rigidspin.solve(c, method), repeat=3))
-            cells.append(f"{ts[-1] * 1e6:.0f} us")
+            fns[T] = lambda c=c: rigidspin.solve(c, method)
+        got = interleaved(fns, rounds=3)  # the horizons of one case in the same rounds
+        ts = list(got.values())
+        cells.update({T: f"{v * 1e6:.0f} us" for T, v in got.items()})
+        cells = [cells[T] for T in times]
         say(f"| {label} | " + " | ".join(cells) + f" | {max(ts) / min(ts):.2f} |")
     base = rigidspin.example("romano-theorem3")
     row = []
@@ -270,16 +273,19 @@ def per_time() -> None:
     less the solve at one time (its fixed cost), over the times."""
     say("\n### Cost per output time, N = 1e5 (each shipped example's horizon)\n")
     say("| case | solve of 1e5 times | of 1 time | per output time |\n|---|---|---|---|")
-    for name, method in (("romano-sphere", "exact"), ("romano-theorem2", "exact"), ("romano-theorem3", "exact"),
-                         ("romano-theorem4", "exact"), ("romano-theorem5", "exact"), ("tumbling-asteroid", "exact"),
-                         ("galileo-spinup", "zero-order")):
-        base = rigidspin.example(name)
-        big = base.replace(t=np.linspace(0.0, base.t[-1], 100_000))
-        one = base.replace(t=base.t[-1:])
-        t_big = best_time(lambda big=big, method=method: rigidspin.solve(big, method), repeat=3)
-        t_one = best_time(lambda one=one, method=method: rigidspin.solve(one, method), repeat=3)
-        say(f"| {name} ({method}) | {t_big * 1e3:.1f} ms | {t_one * 1e3:.2f} ms | "
-            f"{(t_big - t_one) / 1e5 * 1e6:.2f} us |")
+    rows = (("romano-sphere", "exact"), ("romano-theorem2", "exact"), ("romano-theorem3", "exact"),
+            ("romano-theorem4", "exact"), ("romano-theorem5", "exact"), ("tumbling-asteroid", "exact"),
+            ("galileo-spinup", "zero-order"))
+    big = {name: rigidspin.example(name).replace(t=np.linspace(0.0, rigidspin.example(name).t[-1], 100_000))
+           for name, _m in rows}
+    one = {name: rigidspin.example(name).replace(t=rigidspin.example(name).t[-1:]) for name, _m in rows}
+    # every case's one-time solve (the fixed cost) in the same rounds: a burst of load then costs each case one of
+    # its five windows, not all of them
+    t_one = interleaved({name: (lambda c=one[name], m=method: rigidspin.solve(c, m)) for name, method in rows})
+    for name, method in rows:
+        t_big = best_time(lambda c=big[name], m=method: rigidspin.solve(c, m), repeat=3)
+        say(f"| {name} ({method}) | {t_big * 1e3:.1f} ms | {t_one[name] * 1e3:.2f} ms | "
+            f"{(t_big - t_one[name]) / 1e5 * 1e6:.2f} us |")
 
 
 def _revolutions(tr) -> float:

@@ -190,3 +190,38 @@ def test_examples_load():
     assert abs(g.omega0[2] - 3.15 * 2 * math.pi / 60) < 1e-15
     # the spin reaches 10 rpm at the end of the case (omega_3 = omega_30 + M3 t / I3)
     assert abs(g.omega0[2] + 13.5 * g.t[-1] / 4183.0 - 10 * 2 * math.pi / 60) < 1e-3
+
+
+def _full_replace(case, **changes):
+    """Case.replace by the whole validation (dataclasses.replace), as before its fast path for the times."""
+    import dataclasses
+
+    return dataclasses.replace(case, **changes)
+
+
+@pytest.mark.parametrize("name", ["galileo-spinup", "romano-theorem3", "dzhanibekov-flip", "romano-sphere"])
+def test_replace_times_alone_equals_the_whole_validation(name):
+    """Case.replace(t=...) checks the times alone (the other fields shared, read-only): the same case, field by
+    field, as the whole validation gives, the same refusals with the same messages, and the original untouched."""
+    import dataclasses
+
+    from rigidspin.case import MAX_TIMES
+
+    case = rigidspin.example(name)
+    for t in ([5.0], np.linspace(0.0, 100.0, 7), (0.0, 0.0, 3.0), np.array([2, 4, 9], dtype=np.int64), [1e8]):
+        fast, full = case.replace(t=t), _full_replace(case, t=t)
+        assert type(fast) is Case and fast is not case
+        for f in dataclasses.fields(Case):
+            a, b = getattr(fast, f.name), getattr(full, f.name)
+            if isinstance(a, np.ndarray):
+                assert a.dtype == b.dtype and np.array_equal(a, b) and not a.flags.writeable, f.name
+            else:
+                assert a == b, f.name
+        assert fast.to_dict() == full.to_dict()
+        assert np.array_equal(case.t, rigidspin.example(name).t)
+    for bad in ([-1.0], [3.0, 2.0], [], [np.nan], [True, 2.0], "0 1", [[1.0, 2.0]], np.zeros(MAX_TIMES + 1)):
+        with pytest.raises(CaseError) as fast_err:
+            case.replace(t=bad)
+        with pytest.raises(CaseError) as full_err:
+            _full_replace(case, t=bad)
+        assert str(fast_err.value) == str(full_err.value)

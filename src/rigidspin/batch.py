@@ -727,8 +727,10 @@ def _block_path(out_dir: Path, i: int) -> Path:
     return out_dir / f"block-{i:06d}.npz"
 
 
-def _run(case: Case, key, fn: Callable, tasks: list[tuple], sizes: list[int], fingerprint: str, *,
+def _run(case: Case, key, fn: Callable, tasks: list[tuple], sizes: list[int], fingerprint: str | None, *,
          executor, out_dir, progress) -> list[dict]:
+    """Run the blocks (``fn(*task)``) on ``executor`` (here where None), resuming from and writing to ``out_dir``
+    (blocks of the same ``fingerprint``: given wherever ``out_dir`` is)."""
     results: list[dict | None] = [None] * len(tasks)
     d = None if out_dir is None else Path(out_dir)
     if d is not None:
@@ -925,7 +927,9 @@ def solve_batch(
     engine = _call_engine(case, key, K, est)
     tasks = [(case, key, {n: v[starts[i]:starts[i + 1]] for n, v in params.items()}, int(starts[i]), est, check,
               engine) for i in range(len(sizes))]
-    fp = _fingerprint("batch", case.to_dict(), key, est, check, sizes, *sorted(params.items(), key=lambda x: x[0]))
+    # the run's fingerprint only matters to an out_dir (resume); it hashes every input array (0.12 us a case)
+    fp = None if out_dir is None else _fingerprint("batch", case.to_dict(), key, est, check, sizes,
+                                                   *sorted(params.items(), key=lambda x: x[0]))
     results = _run(case, key, _solve_block, tasks, sizes, fp, executor=executor, out_dir=out_dir, progress=progress)
     return _assemble(case, key, results, None, block)
 
