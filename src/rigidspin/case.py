@@ -514,8 +514,8 @@ class Case:
         if changes.keys() == {"t"} and self.segments is None:
             # Only the output times (every solve at other times, each Orekit date, each batch call): the other
             # fields are validated already and are read-only, so the copy shares them and checks the times alone,
-            # with the same rules and messages (no rule of a single-phase case ties t to another field): 8 us
-            # instead of the whole validation's 0.2 ms.
+            # with the same rules and messages (no rule of a single-phase case ties t to another field): about
+            # 20 us instead of the whole validation's 0.2 ms.
             new = copy.copy(self)
             object.__setattr__(new, "t", _checked_times(changes["t"]))
             return new

@@ -22,7 +22,7 @@ checked (8 .. 96 and 440).
 Cost: the recurrence is O(n^2) per rule; :func:`gauss_legendre_many` runs
 several rules in one pass (the 55 rules of 8 .. 440 nodes in about 0.3 s). Those 55 rules
 (``n = 8, 16, ..., 440``: every rule of the chirp quadratures and their compiled kernel) ship
-precomputed in ``gauss_legendre.npz`` (their non-negative halves, 99 kB), written by
+precomputed in ``gauss_legendre.npz`` (their non-negative halves, 93 kB), written by
 ``python -m rigidspin.special.gauss`` and read once, in about a millisecond, on first use: the
 0.3 s were paid by every process that loaded the compiled Beck & Longuski kernel. The tests
 check the file against this computation (the same bits) and against mpmath.
