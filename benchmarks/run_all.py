@@ -239,7 +239,7 @@ def horizon() -> None:
              ("Romano sphere", "romano-sphere", "exact"),
              ("Galileo zero-order", "galileo-spinup", "zero-order"),
              ("Euler-Poinsot (tumbling asteroid-like)", "tumbling-asteroid", "exact")]
-    times = (1e2, 1e3, 1e4, 1e6, 1e8)
+    times = (1e1, 1e2, 1e3, 1e4, 1e6, 1e8)  # issue 23's range is 1e2..1e8; 1e1 shows the zero order's series range
     say("| case | " + " | ".join(f"t = {T:.0e} s" for T in times) + " | max/min |\n|---|"
         + "---|" * len(times) + "---|")
     for label, name, method in cases:
@@ -260,11 +260,11 @@ def horizon() -> None:
         say(f"| {label} | " + " | ".join(cells) + f" | {max(ts) / min(ts):.2f} |")
     base = rigidspin.example("romano-theorem3")
     row = []
-    for T in (1e2, 1e3, 1e4):
+    for T in (1e1, 1e2, 1e3, 1e4):
         c = base.replace(t=[T])
         row.append(best_time(lambda c=c: _plain_ivp.dop853(c, 1e-10), repeat=1, min_time=0.0))
-    say(f"| plain DOP853 rtol 1e-10, Theorem 3 case | {row[0] * 1e3:.1f} ms | {row[1] * 1e3:.0f} ms | "
-        f"{row[2] * 1e3:.0f} ms | not run | not run | |")
+    say(f"| plain DOP853 rtol 1e-10, Theorem 3 case | {row[0] * 1e3:.1f} ms | {row[1] * 1e3:.1f} ms | "
+        f"{row[2] * 1e3:.0f} ms | {row[3] * 1e3:.0f} ms | not run | not run | |")
 
 
 def per_time() -> None:
@@ -445,6 +445,9 @@ def main() -> None:
     g = rigidspin.example("galileo-spinup")
     g = g.replace(t=np.linspace(0, g.t[-1], 1000))
     gal = matched("Galileo spin-up, 1,000 output times (Beck & Longuski zero-order)", g, "zero-order", {})
+    g30 = g.replace(t=np.linspace(0.0, 30.0, 1000))
+    matched("Galileo spin-up, its first 30 s, 1,000 output times (within the step series' horizon: numpy path only)",
+            g30, "zero-order", {})
     r2 = rigidspin.example("romano-theorem2")
     r2 = r2.replace(t=np.linspace(0, r2.t[-1], 1000))
     matched("Romano Theorem 2, 1,000 output times over 100 revolutions", r2, "exact",
