@@ -30,6 +30,10 @@ pytestmark = pytest.mark.skipif(not nb.available(), reason="compiled scipy bindi
 OMEGA_REL = 1e-14
 ANGLE_RAD = 1e-13
 VEL_REL = 1e-13  # of |f| T / m
+#: and, on the step series' rows, 64 ulp of |v| itself: both paths carry v0 through every step (the numpy path
+#: as affine maps, the kernel step by step), so where |f| T / m is far below |v0| (a weak axial force) their
+#: roundings of v0-sized numbers differ by a few ulp of |v| (measured: up to 15 ulp over 99 steps)
+VEL_ULPS = 64.0
 
 
 def _sweep(rng, K):
@@ -77,8 +81,9 @@ def _assert_equal_rows(a, b, T, f, m):
     assert d_ang <= ANGLE_RAD * 1.0, d_ang
     if b["velocity"] is not None:
         scale = (np.linalg.norm(np.broadcast_to(f, (len(ok), 3)), axis=1) * T / m)[ok]
-        d_v = np.max(np.abs(a["velocity"][ok] - b["velocity"][ok]), axis=1) / scale
-        assert d_v.max() <= VEL_REL, d_v.max()
+        d_v = np.max(np.abs(a["velocity"][ok] - b["velocity"][ok]), axis=1)
+        tol = VEL_REL * scale + VEL_ULPS * np.finfo(float).eps * np.max(np.abs(b["velocity"][ok]), axis=1)
+        assert np.all(d_v <= tol), np.max(d_v / tol)
     assert a["errors"] == b["errors"]
 
 
@@ -105,9 +110,10 @@ def test_sweep_equals_numpy_path(vz):
     st = _status(T, I, M, w0, f, m, e0, v0, vz)
     P, _bad, _msgs = thrusting._params_arr(I, M, w0)
     taylor = thrusting._taylor_mask(T[:, None], P)[:, 0]
-    # the series rows (most spin-down rows that stop before omega_z = 0) are left to the numpy path;
-    # of the others, the compiled path takes nearly all (the rest: chirp's growing quadratures)
-    assert np.all(st[taylor] == 1) and taylor.mean() > 0.2
+    # the series rows (most spin-down rows that stop before omega_z = 0) by the kernel's own step series, the
+    # others by its Fresnel form: nearly all of each (the rest, where the constants at tau0 need chirp's growing
+    # quadrature, the numpy path: 96 % and 95 % covered, measured)
+    assert (st[taylor] == 0).mean() > 0.9 and taylor.mean() > 0.2
     assert (st[~taylor] == 0).mean() > 0.9
 
 
@@ -127,7 +133,7 @@ def test_without_force_and_shared_inputs():
 
 
 @pytest.mark.slow  # make test keeps test_sweep_equals_numpy_path (compiled against the numpy reference)
-def test_taylor_rows_fall_back_and_match():
+def test_taylor_rows_compiled_and_match():
     rng = np.random.default_rng(11)
     T, I, M, w0 = _taylor_rows(rng, 40)
     P, _bad, _msgs = thrusting._params_arr(I, M, w0)
@@ -144,7 +150,10 @@ def test_taylor_rows_fall_back_and_match():
     v0 = rng.normal(0.0, 1.0, (80, 3))
     st = _status(T, I, M, w0, f, m, e0, v0)
     P, _bad, _msgs = thrusting._params_arr(I, M, w0)
-    assert np.all(st[:40] == 1) and np.all(st[40:] == 0)
+    # the series rows by the kernel's step series where their constants at tau0 are covered (30 of 40 here; the
+    # numpy path evaluates those too, and the kernel declines where they need chirp's growing quadrature), the
+    # others by the Fresnel form
+    assert (st[:40] == 0).mean() >= 0.6 and np.all(st[40:] == 0)
     assert not thrusting._taylor_mask(T[40:, None], thrusting._PArr(*(v[40:] for v in P))).any()
     for vz in ("full", "eq85"):
         a = final_state_batch(T, I, M, w0, f, m, e0, v0, vz=vz, engine="numba")
@@ -487,7 +496,7 @@ def _assert_equal_trajectory(k, T, I, M, w0, f, m, e0, v0, vz, n=60):
     b_ang, b_v = thrusting.angles_and_velocity(t, I, M, w0, e0, f, m, v0, vz=vz, engine="numpy")
     assert np.abs(a_ang - b_ang).max() <= ANGLE_RAD, k
     scale = np.linalg.norm(f) * T / m
-    assert np.abs(a_v - b_v).max() <= VEL_REL * scale, k
+    assert np.abs(a_v - b_v).max() <= VEL_REL * scale + VEL_ULPS * np.finfo(float).eps * np.abs(b_v).max(), k
 
 
 def test_trajectory_sweep_equals_numpy_path():
@@ -510,16 +519,38 @@ def test_trajectory_sweep_equals_numpy_path():
     assert covered >= 25  # the rest: series horizons (spin-down rows) and growing quadratures, numpy's
 
 
-def test_trajectory_series_horizon_falls_back():
-    """A horizon whose phase stays below the start's is the numpy path's step series: the kernel declines the
-    whole trajectory (the choice is per case, by the last time) and angles_and_velocity gives numpy's values."""
+def test_trajectory_series_horizon_compiled():
+    """A horizon whose phase stays below the start's is the step series (the choice per case, by the last time):
+    the kernel's own series (thrusting._taylor_arr's steps and outputs, in numba) against the numpy path's, with
+    and without a force, both axial variants, omega against spinup.zero_order; and a series that would pass
+    MAX_TAYLOR_STEPS by its last time (the numpy path then mixes series and Fresnel times) is declined."""
+    from rigidspin.analytic import spinup
+
     rng = np.random.default_rng(5)
-    T, I, M, w0 = _taylor_rows(rng, 4)
-    for k in range(4):
+    T, I, M, w0 = _taylor_rows(rng, 8)
+    f = rng.normal(0.0, 10.0, (8, 3))
+    e0 = np.c_[rng.normal(0.0, 0.01, (8, 2)), rng.uniform(-3.0, 3.0, 8)]
+    v0 = rng.normal(0.0, 1.0, (8, 3))
+    covered = 0
+    for k in range(8):
         t = np.linspace(0.0, T[k], 30)
-        assert nb.trajectory(t, I[k], M[k], w0[k], np.zeros(3), (1.0, 2.0, 3.0), 100.0, np.zeros(3)) is None
-        _assert_equal_trajectory(k, T[k], I[k], M[k], w0[k], np.array([1.0, 2.0, 3.0]), 100.0, np.zeros(3),
-                                 np.zeros(3), "full", n=30)
+        r = nb.trajectory(t, I[k], M[k], w0[k], e0[k], f[k], 100.0, v0[k])
+        if r is not None:  # (else its constants at tau0 need chirp's growing quadrature: the numpy path)
+            covered += 1
+            w = spinup.zero_order(t, I[k], M[k], w0[k])
+            assert np.abs(r[0] - w).max() <= OMEGA_REL * np.abs(w).max(), k
+        for vz in ("full", "eq85"):
+            _assert_equal_trajectory(k, T[k], I[k], M[k], w0[k], f[k], 100.0, e0[k], v0[k], vz, n=30)
+        a = thrusting.euler_angles(t, I[k], M[k], w0[k], e0[k], engine="numba")
+        b = thrusting.euler_angles(t, I[k], M[k], w0[k], e0[k], engine="numpy")
+        assert np.abs(a - b).max() <= ANGLE_RAD, k
+    assert covered >= 5
+    # a fast start under a weak axial torque: within the series' horizon, but 1.1e5 steps by t = 2e4 s
+    I1, M1, w1 = np.array([3000.0, 2500.0, 4000.0]), np.array([0.001, -0.002, 0.004]), np.array([0.0, 0.0, 10.0])
+    P, _bad, _msgs = thrusting._params_arr(I1, M1, w1)
+    t = np.linspace(0.0, 2e4, 5)
+    assert thrusting._taylor_mask(t[None, :], P)[0, :2].all() and not thrusting._taylor_mask(t[None, :], P)[0, -1]
+    assert nb.trajectory(t, I1, M1, w1, np.zeros(3)) is None
 
 
 def test_compiled_error_estimates_equal_numpy():

@@ -56,6 +56,13 @@ import math
 import numpy as np
 
 from ._common import PARALLEL_LOCK, kernel_array
+from .thrusting import _TAYLOR_STEP_PHASE, _TAYLOR_TERMS, MAX_TAYLOR_STEPS
+
+#: The numpy path's series settings (thrusting._TAYLOR_TERMS, _TAYLOR_STEP_PHASE, MAX_TAYLOR_STEPS), frozen into
+#: the compiled code
+_SERIES_TERMS = _TAYLOR_TERMS
+_SERIES_STEP_PHASE = float(_TAYLOR_STEP_PHASE)
+_SERIES_MAX_STEPS = float(MAX_TAYLOR_STEPS)
 
 try:
     import numba
@@ -848,13 +855,129 @@ def _series_horizon(t, lam, tau0, mu, kappa):
 
 
 @_jit
+def _series_steps(T, lam, tau0, mu, kappa):
+    """``thrusting._taylor_steps`` of one case: the steps of the series on [0, T] (float)."""
+    nu = max(abs(mu), abs(kappa)) / abs(lam)
+    wmax = max(abs(tau0), abs(tau0 + T / lam))
+    need = nu * wmax * T / _SERIES_STEP_PHASE + math.sqrt(0.5 * nu / (abs(lam) * _SERIES_STEP_PHASE)) * T
+    return max(1.0, math.ceil(need))
+
+
+@_jit
 def _taylor(t, lam, tau0, mu, kappa):
     """``thrusting._taylor_mask`` at one (t, case): True where the numpy path takes the step series."""
-    nu = max(abs(mu), abs(kappa)) / abs(lam)
-    wmax = max(abs(tau0), abs(tau0 + t / lam))
-    need = nu * wmax * t / 2.0 + math.sqrt(0.5 * nu / (abs(lam) * 2.0)) * t
-    n = max(1.0, math.ceil(need))
-    return _series_horizon(t, lam, tau0, mu, kappa) and n <= 65536.0 and math.isfinite(t)
+    n = _series_steps(t, lam, tau0, mu, kappa)
+    return _series_horizon(t, lam, tau0, mu, kappa) and n <= _SERIES_MAX_STEPS and math.isfinite(t)
+
+
+@_jit
+def _series_step(s, W, cz, Om, phi, v, vz, c, fm, fzm):
+    """``thrusting._taylor_sum`` of one state (g = 1: the forcing on), the same recurrences in the same order:
+    ``(Omega, phi, v_x + i v_y, v_z)`` after a step ``s`` from a time where ``omega_z = W`` and
+    ``exp(i phi_z) = cz`` (the model of Beck & Longuski Eqs. 3, 22, 48 with Eq. 4, by its Taylor series)."""
+    lam = c[_P_LAM]
+    sk, mul, kap = c[_P_RHO] / lam, c[_P_MU] / lam, c[_P_KAP] / lam
+    k1, k2 = c[_P_K1], c[_P_K2]
+    Fl = _cget(c, _C_F) / lam
+    il = 1.0 / lam
+    Ws = W * s
+    s2l = s * s * il
+    e_p, e = 0j, 1.0 + 0j
+    a_p, a = 0j, Om
+    A_p, A = 0j, Om
+    B_p, B = 0j, Om.conjugate()
+    p_p, p = 0j, phi
+    psi = phi
+    So, Sp, Su, Sz = Om, phi, v, vz
+    sg = s * 1.0
+    for n in range(_SERIES_TERMS):
+        r = 1.0 / (n + 1)
+        a_n = 1j * sk * (Ws * a + s2l * a_p)
+        A_n = 1j * mul * (Ws * A + s2l * A_p) + sg * Fl * e
+        B_n = 1j * kap * (Ws * B + s2l * B_p) + sg * Fl.conjugate() * e
+        p_n = s * (k1 * a + k2 * a.conjugate()) - 1j * (Ws * p + s2l * p_p)
+        psi_n = s * (k1 * A + k2 * B)
+        u_n = s * cz * (1.0 * fm * e - 1j * fzm * psi)
+        z_n = -s * (fm.conjugate() * p).imag
+        e_n = 1j * (Ws * e + s2l * e_p)
+        if n == 0:
+            a_n = a_n + sg * Fl
+            z_n = z_n + sg * fzm
+        e_p, e = e, e_n * r
+        a_p, a = a, a_n * r
+        A_p, A = A, A_n * r
+        B_p, B = B, B_n * r
+        p_p, p = p, p_n * r
+        psi = psi_n * r
+        So, Sp, Su, Sz = So + a, Sp + p, Su + u_n * r, Sz + z_n * r
+    return So, Sp, Su, Sz
+
+
+@_jit
+def _series_frame(j, h, c, phz0):
+    """t_j = j h, omega_z and exp(i phi_z) there (Eqs. 4, 23; thrusting._taylor_arr's ``start``)."""
+    tj = j * h
+    tau0 = c[_P_TAU0]
+    W = tau0 + tj / c[_P_LAM]
+    return tj, W, np.exp(1j * (phz0 + 0.5 * tj * (tau0 + W)))
+
+
+@_jit
+def _series_states(T, w0, e0, v0, fb, m, has_v, c):
+    """The step series' states at the starts of its steps on [0, T] (thrusting._taylor_arr's ``states``): an
+    (n, 7) array of [Re Omega, Im Omega, Re phi, Im phi, v_x, v_y, v_z] and the step h; the state is advanced by
+    :func:`_series_step` itself (the numpy path composes the same steps as affine maps: equal to round-off)."""
+    n = int(_series_steps(T, c[_P_LAM], c[_P_TAU0], c[_P_MU], c[_P_KAP]))
+    h = T / n
+    fm, fzm = _series_force(fb, m, has_v)
+    X = np.empty((n, 7))
+    Om = complex(w0[0] * c[_P_SY], w0[1] * c[_P_SX])  # Eq. 5a (erratum 5)
+    phi = complex(e0[0], e0[1])
+    v = complex(v0[0], v0[1]) if has_v else 0j
+    vz = v0[2] if has_v else 0.0
+    for j in range(n):
+        X[j, 0], X[j, 1], X[j, 2], X[j, 3] = Om.real, Om.imag, phi.real, phi.imag
+        X[j, 4], X[j, 5], X[j, 6] = v.real, v.imag, vz
+        if j < n - 1:
+            _tj, W, cz = _series_frame(j, h, c, e0[2])
+            Om, phi, v, vz = _series_step(h, W, cz, Om, phi, v, vz, c, fm, fzm)
+    return X, h
+
+
+@_jit
+def _series_force(fb, m, has_v):
+    """(f_x + i f_y)/m and f_z/m of the series (0 without a force, as the numpy path's zero force and unit mass)."""
+    if not has_v:
+        return 0j, 0.0
+    return complex(fb[0], fb[1]) / m, fb[2] / m
+
+
+@_jit
+def _series_point(t, X, h, e0, v0, fb, m, has_v, vz_full, tab, c, out):
+    """One output time by the step series from the state at the start of its step (thrusting._taylor_arr's
+    outputs), omega by the closed form (:func:`_omega_into`); ``out`` as :func:`_point`'s. False if not covered."""
+    if not (t >= 0 and math.isfinite(t)):
+        return False
+    n = X.shape[0]
+    js = math.floor(t / h) if h > 0 else 0.0
+    j = int(min(max(js, 0.0), n - 1.0))
+    tj, W, cz = _series_frame(j, h, c, e0[2])
+    fm, fzm = _series_force(fb, m, has_v)
+    _Om, phi, v, vz = _series_step(t - tj, W, cz, complex(X[j, 0], X[j, 1]), complex(X[j, 2], X[j, 3]),
+                                   complex(X[j, 4], X[j, 5]), X[j, 6], c, fm, fzm)
+    _omega_into(t, tab, c, out)
+    tau0 = c[_P_TAU0]
+    out[3] = phi.real
+    out[4] = phi.imag
+    out[5] = e0[2] + 0.5 * t * ((tau0 + t / c[_P_LAM]) + tau0)  # Eq. 23
+    if has_v:
+        out[6] = v.real
+        out[7] = v.imag
+        out[8] = vz if vz_full else v0[2] + fb[2] / m * t  # the series' Eq. 84 value, or Eq. 85
+    for i in range(9 if has_v else 6):
+        if not math.isfinite(out[i]):
+            return False
+    return True
 
 
 # The constants of one case, shared by all its output times: float64 slots of a scratch array ``c``
@@ -923,6 +1046,18 @@ def _params_nb(I, M, w0, c):
 
 
 @_jit
+def _omega_start(w0, tab, c):
+    """The omega constants of one case into ``c`` (spinup.zero_order_batch: Omega(tau0) conjugated with rz, and
+    the forced term at x0), after :func:`_params_nb`."""
+    Om0 = complex(w0[0] * c[_P_SY], w0[1] * c[_P_SX])  # Eq. 5a (erratum 5)
+    _cset(c, _C_OM0, Om0)
+    _cset(c, _C_OH, Om0.conjugate() if c[_P_RZ] < 0 else Om0)
+    x0 = c[_P_TAU0] * c[_P_Q]
+    _cset(c, _C_A0, _fresnel_tail(x0, tab) * _exp_i_pi_half_sq(x0).conjugate() if x0 != 0 else 0j)
+    _cset(c, _C_E0, _fresnel_e(x0, tab))
+
+
+@_jit
 def _start(w0, e0, fb, m, has_v, vz_full, tab, c):
     """The values at tau0 of one case into ``c`` (after :func:`_params_nb`); False if not covered."""
     lam, rho, mu, kappa, tau0 = c[_P_LAM], c[_P_RHO], c[_P_MU], c[_P_KAP], c[_P_TAU0]
@@ -942,12 +1077,7 @@ def _start(w0, e0, fb, m, has_v, vz_full, tab, c):
     im0, ik0 = _i0a(tau0, -mu, tab), _i0a(tau0, -kappa, tab)
     _cset(c, _C_IM0, im0)
     _cset(c, _C_IK0, ik0)
-    # --- omega (spinup.zero_order_batch): Omega(tau0) conjugated with rz, and the forced term at x0 ---
-    _cset(c, _C_OM0, Om0)
-    _cset(c, _C_OH, Om0.conjugate() if c[_P_RZ] < 0 else Om0)
-    x0 = tau0 * c[_P_Q]
-    _cset(c, _C_A0, _fresnel_tail(x0, tab) * _exp_i_pi_half_sq(x0).conjugate() if x0 != 0 else 0j)
-    _cset(c, _C_E0, _fresnel_e(x0, tab))
+    _omega_start(w0, tab, c)
     if has_v:
         # --- velocity (thrusting._velocity_arr, Eqs. 49-85) ---
         il0 = _i0a(tau0, -lam, tab)  # Eq. 20
@@ -974,6 +1104,32 @@ def _start(w0, e0, fb, m, has_v, vz_full, tab, c):
 
 
 @_jit
+def _omega_into(t, tab, c, out):
+    """omega at ``t`` into ``out[0:3]`` (spinup.zero_order_batch, _chirp_solution_arr: T&L Eqs. 3, 5, 6), from
+    the constants of :func:`_params_nb` and :func:`_omega_start`."""
+    tau0 = c[_P_TAU0]
+    a1, a2 = c[_P_SX], c[_P_SY]
+    rz, q = c[_P_RZ], c[_P_Q]
+    dtz = c[_P_MIZ] * t
+    r = abs(rz)
+    xz = (tau0 + dtz) * q
+    x0 = tau0 * q
+    theta = 0.5 * r * dtz * (2.0 * tau0 + dtz)
+    e_th = complex(math.cos(theta), math.sin(theta))
+    ph = _exp_i_pi_half_sq(xz).conjugate()
+    if (np.sign(xz) == np.sign(x0)) and xz != 0 and x0 != 0:
+        forced = _fresnel_tail(xz, tab) * ph - _cget(c, _C_A0) * e_th
+    else:
+        forced = ph * (_fresnel_e(xz, tab) - _cget(c, _C_E0))
+    Omh = e_th * _cget(c, _C_OH) + (_cget(c, _C_FH) / q) * forced  # T&L Eq. 6
+    if rz < 0:
+        Omh = Omh.conjugate()
+    out[0] = Omh.real / a2  # T&L Eq. 3
+    out[1] = Omh.imag / a1
+    out[2] = tau0 + dtz
+
+
+@_jit
 def _point(t, e0, v0, fb, m, has_v, vz_full, tab, c, out):
     """One output time of a case whose constants :func:`_start` wrote into ``c``: ``out`` (omega 0:3,
     euler312 3:6, velocity 6:9); returns False if not covered."""
@@ -995,26 +1151,7 @@ def _point(t, e0, v0, fb, m, has_v, vz_full, tab, c, out):
     Iphi = k1 * Iphi1 + k2 * Iphi2  # Eq. 30
     phi = np.exp(-0.5j * lam * tau * tau) * (Cphi + lam * Iphi)  # Eq. 27
     phiz = e0[2] + 0.5 * t * ((tau0 + t / lam) + tau0)  # Eq. 23
-    # --- omega (spinup.zero_order_batch, _chirp_solution_arr: T&L Eqs. 3, 5, 6) ---
-    a1, a2 = c[_P_SX], c[_P_SY]
-    rz, q = c[_P_RZ], c[_P_Q]
-    dtz = c[_P_MIZ] * t
-    r = abs(rz)
-    xz = (tau0 + dtz) * q
-    x0 = tau0 * q
-    theta = 0.5 * r * dtz * (2.0 * tau0 + dtz)
-    e_th = complex(math.cos(theta), math.sin(theta))
-    ph = _exp_i_pi_half_sq(xz).conjugate()
-    if (np.sign(xz) == np.sign(x0)) and xz != 0 and x0 != 0:
-        forced = _fresnel_tail(xz, tab) * ph - _cget(c, _C_A0) * e_th
-    else:
-        forced = ph * (_fresnel_e(xz, tab) - _cget(c, _C_E0))
-    Omh = e_th * _cget(c, _C_OH) + (_cget(c, _C_FH) / q) * forced  # T&L Eq. 6
-    if rz < 0:
-        Omh = Omh.conjugate()
-    out[0] = Omh.real / a2  # T&L Eq. 3
-    out[1] = Omh.imag / a1
-    out[2] = tau0 + dtz
+    _omega_into(t, tab, c, out)
     out[3] = phi.real
     out[4] = phi.imag
     out[5] = phiz
@@ -1077,9 +1214,12 @@ def _case(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out):
     c = _carray(_stack_f64(56), (56,))  # _N_CONST (the stack size must be a literal)
     if not _params_nb(I, M, w0, c):
         return False
-    if _taylor(t, c[_P_LAM], c[_P_TAU0], c[_P_MU], c[_P_KAP]):
+    if not _start(w0, e0, fb, m, has_v, vz_full, tab, c):  # (also on a series case: as the numpy path, above)
         return False
-    return _start(w0, e0, fb, m, has_v, vz_full, tab, c) and _point(t, e0, v0, fb, m, has_v, vz_full, tab, c, out)
+    if _taylor(t, c[_P_LAM], c[_P_TAU0], c[_P_MU], c[_P_KAP]):  # the step series (thrusting._taylor_arr)
+        X, h = _series_states(t, w0, e0, v0, fb, m, has_v, c)
+        return _series_point(t, X, h, e0, v0, fb, m, has_v, vz_full, tab, c, out)
+    return _point(t, e0, v0, fb, m, has_v, vz_full, tab, c, out)
 
 
 @_jit_par
@@ -1121,9 +1261,19 @@ def _trajectory(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out, status):
     for i in range(n):
         if math.isfinite(t[i]) and t[i] > t_end:
             t_end = t[i]
-    if _series_horizon(t_end, c[_P_LAM], c[_P_TAU0], c[_P_MU], c[_P_KAP]):
+    series = _series_horizon(t_end, c[_P_LAM], c[_P_TAU0], c[_P_MU], c[_P_KAP])
+    # the numpy path's step series (thrusting._taylor_mask, decided by the last time): every time by it where its
+    # steps stay within MAX_TAYLOR_STEPS (else the numpy path, which mixes series and Fresnel times)
+    if series and not _series_steps(t_end, c[_P_LAM], c[_P_TAU0], c[_P_MU], c[_P_KAP]) <= _SERIES_MAX_STEPS:
         return
+    # the constants at tau0 also on a series case: the numpy path evaluates the Fresnel form there too (at t = 0)
+    # and refuses where its chirp quadrature would not be bounded, so the kernel covers the same cases
     if not _start(w0, e0, fb, m, has_v, vz_full, tab, c):
+        return
+    if series:
+        X, h = _series_states(t_end, w0, e0, v0, fb, m, has_v, c)
+        for i in _prange(n):
+            status[i] = 0 if _series_point(t[i], X, h, e0, v0, fb, m, has_v, vz_full, tab, c, out[i]) else 1
         return
     for i in _prange(n):
         status[i] = 0 if _point(t[i], e0, v0, fb, m, has_v, vz_full, tab, c, out[i]) else 1
