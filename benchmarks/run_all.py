@@ -446,7 +446,7 @@ def main() -> None:
     g = g.replace(t=np.linspace(0, g.t[-1], 1000))
     gal = matched("Galileo spin-up, 1,000 output times (Beck & Longuski zero-order)", g, "zero-order", {})
     g30 = g.replace(t=np.linspace(0.0, 30.0, 1000))
-    matched("Galileo spin-up, its first 30 s, 1,000 output times (within the step series' horizon: numpy path only)",
+    matched("Galileo spin-up, its first 30 s, 1,000 output times (within the step series' horizon)",
             g30, "zero-order", {})
     r2 = rigidspin.example("romano-theorem2")
     r2 = r2.replace(t=np.linspace(0, r2.t[-1], 1000))
