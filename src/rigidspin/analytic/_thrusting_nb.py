@@ -889,20 +889,19 @@ def _series_step(s, W, cz, Om, phi, v, vz, c, fm, fzm):
     p_p, p = 0j, phi
     psi = phi
     So, Sp, Su, Sz = Om, phi, v, vz
-    sg = s * 1.0
-    for n in range(_SERIES_TERMS):
+    for n in range(_SERIES_TERMS):  # (the numpy path's s g and g f/m with g = 1: s and f/m)
         r = 1.0 / (n + 1)
         a_n = 1j * sk * (Ws * a + s2l * a_p)
-        A_n = 1j * mul * (Ws * A + s2l * A_p) + sg * Fl * e
-        B_n = 1j * kap * (Ws * B + s2l * B_p) + sg * Fl.conjugate() * e
+        A_n = 1j * mul * (Ws * A + s2l * A_p) + s * Fl * e
+        B_n = 1j * kap * (Ws * B + s2l * B_p) + s * Fl.conjugate() * e
         p_n = s * (k1 * a + k2 * a.conjugate()) - 1j * (Ws * p + s2l * p_p)
         psi_n = s * (k1 * A + k2 * B)
-        u_n = s * cz * (1.0 * fm * e - 1j * fzm * psi)
+        u_n = s * cz * (fm * e - 1j * fzm * psi)
         z_n = -s * (fm.conjugate() * p).imag
         e_n = 1j * (Ws * e + s2l * e_p)
         if n == 0:
-            a_n = a_n + sg * Fl
-            z_n = z_n + sg * fzm
+            a_n = a_n + s * Fl
+            z_n = z_n + s * fzm
         e_p, e = e, e_n * r
         a_p, a = a, a_n * r
         A_p, A = A, A_n * r
@@ -1046,18 +1045,6 @@ def _params_nb(I, M, w0, c):
 
 
 @_jit
-def _omega_start(w0, tab, c):
-    """The omega constants of one case into ``c`` (spinup.zero_order_batch: Omega(tau0) conjugated with rz, and
-    the forced term at x0), after :func:`_params_nb`."""
-    Om0 = complex(w0[0] * c[_P_SY], w0[1] * c[_P_SX])  # Eq. 5a (erratum 5)
-    _cset(c, _C_OM0, Om0)
-    _cset(c, _C_OH, Om0.conjugate() if c[_P_RZ] < 0 else Om0)
-    x0 = c[_P_TAU0] * c[_P_Q]
-    _cset(c, _C_A0, _fresnel_tail(x0, tab) * _exp_i_pi_half_sq(x0).conjugate() if x0 != 0 else 0j)
-    _cset(c, _C_E0, _fresnel_e(x0, tab))
-
-
-@_jit
 def _start(w0, e0, fb, m, has_v, vz_full, tab, c):
     """The values at tau0 of one case into ``c`` (after :func:`_params_nb`); False if not covered."""
     lam, rho, mu, kappa, tau0 = c[_P_LAM], c[_P_RHO], c[_P_MU], c[_P_KAP], c[_P_TAU0]
@@ -1077,7 +1064,12 @@ def _start(w0, e0, fb, m, has_v, vz_full, tab, c):
     im0, ik0 = _i0a(tau0, -mu, tab), _i0a(tau0, -kappa, tab)
     _cset(c, _C_IM0, im0)
     _cset(c, _C_IK0, ik0)
-    _omega_start(w0, tab, c)
+    # --- omega (spinup.zero_order_batch): Omega(tau0) conjugated with rz, and the forced term at x0 ---
+    _cset(c, _C_OM0, Om0)
+    _cset(c, _C_OH, Om0.conjugate() if c[_P_RZ] < 0 else Om0)
+    x0 = tau0 * c[_P_Q]
+    _cset(c, _C_A0, _fresnel_tail(x0, tab) * _exp_i_pi_half_sq(x0).conjugate() if x0 != 0 else 0j)
+    _cset(c, _C_E0, _fresnel_e(x0, tab))
     if has_v:
         # --- velocity (thrusting._velocity_arr, Eqs. 49-85) ---
         il0 = _i0a(tau0, -lam, tab)  # Eq. 20
@@ -1106,7 +1098,7 @@ def _start(w0, e0, fb, m, has_v, vz_full, tab, c):
 @_jit
 def _omega_into(t, tab, c, out):
     """omega at ``t`` into ``out[0:3]`` (spinup.zero_order_batch, _chirp_solution_arr: T&L Eqs. 3, 5, 6), from
-    the constants of :func:`_params_nb` and :func:`_omega_start`."""
+    the constants of :func:`_params_nb` and :func:`_start`."""
     tau0 = c[_P_TAU0]
     a1, a2 = c[_P_SX], c[_P_SY]
     rz, q = c[_P_RZ], c[_P_Q]
@@ -1214,7 +1206,7 @@ def _case(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out):
     c = _carray(_stack_f64(56), (56,))  # _N_CONST (the stack size must be a literal)
     if not _params_nb(I, M, w0, c):
         return False
-    if not _start(w0, e0, fb, m, has_v, vz_full, tab, c):  # (also on a series case: as the numpy path, above)
+    if not _start(w0, e0, fb, m, has_v, vz_full, tab, c):  # also on a series case, as in _trajectory
         return False
     if _taylor(t, c[_P_LAM], c[_P_TAU0], c[_P_MU], c[_P_KAP]):  # the step series (thrusting._taylor_arr)
         X, h = _series_states(t, w0, e0, v0, fb, m, has_v, c)
