@@ -36,6 +36,7 @@ bench: $(STAMP_TEST)
 	$(PY) benchmarks/run_all.py
 	PYTHONPATH=src $(PY) benchmarks/bench_batch.py > benchmarks/batch_results.txt  # vectorised and compiled batch kernels
 	PYTHONPATH=src $(PY) benchmarks/bench_first_call.py  # first calls from an empty numba cache: first_call_results.txt
+	PYTHONPATH=src $(PY) benchmarks/bench_repeated_calls.py  # one-time solves under auto: repeated_calls_results.txt
 	-$(PY) -m pip install --quiet -e ".[orekit]"  # Orekit's TorqueFree as an outside peer (needs a JRE): optional
 	-PYTHONPATH=src $(PY) benchmarks/bench_orekit_torquefree.py  # writes benchmarks/orekit_results.txt
 	-PYTHONPATH=src $(PY) benchmarks/bench_orekit_provider.py  # rigidspin inside Orekit: orekit_provider_results.txt

@@ -226,3 +226,52 @@ def test_batch_blocks_are_pinned(policy):
     with pytest.raises(ValueError, match="engine must be"):
         with _common.pinned_auto("auto"):
             pass
+
+
+def test_metered_charges_the_measured_numpy_time(policy):
+    """Inside metered() (each solver run) the rule charges what the numpy path took where that is more than its
+    estimate: a one-time solve's numpy set-up is milliseconds against the estimate's fraction of one, and a
+    process of such solves (an Ephemeris, an Orekit provider) rented 3-30x past the load's cost."""
+    import time
+
+    with _common.metered():
+        assert _common.resolve_engine("auto", "spherical", 1e-3) == "numpy"
+        with _common.metered():  # nested: measured once, by the outermost
+            assert _common.resolve_engine("auto", "spherical", 1e-3) == "numpy"
+        time.sleep(0.05)
+    assert 0.05 <= _common._spent["spherical"] < 0.5
+    # no family rented in the block: nothing charged; a family bought in the block: not charged either
+    with _common.metered():
+        time.sleep(0.02)
+    assert set(_common._spent) == {"spherical"}
+    with _common.metered():
+        assert _common.resolve_engine("auto", "thrusting", 1e-3) == "numpy"
+        assert _common.resolve_engine("auto", "thrusting", 2 * _common.LOAD_SECONDS) == "numba"
+        time.sleep(0.02)
+    assert _common._spent["thrusting"] == pytest.approx(1e-3)
+    # an estimate larger than the measured time stands
+    with _common.metered():
+        assert _common.resolve_engine("auto", "torque_free", 0.3) == "numpy"
+    assert _common._spent["torque_free"] == pytest.approx(0.3)
+
+
+def test_one_time_solves_are_charged_their_numpy_time(policy):
+    """A solve of one output time on the numpy path is charged at least what its estimate says and, measured, the
+    double-double set-up the estimate leaves out (Euler-Poinsot: milliseconds against 0.3 ms estimated)."""
+    import time
+
+    import rigidspin
+
+    case = rigidspin.example("tumbling-asteroid").replace(t=[10.0])
+    est = _common.numpy_work("torque_free", times=1)
+    spent, took = [], []
+    for _ in range(3):
+        before = _common._spent.get("torque_free", 0.0)
+        t0 = time.perf_counter()
+        rigidspin.solve(case, "exact")
+        took.append(time.perf_counter() - t0)
+        spent.append(_common._spent["torque_free"] - before)
+    assert "torque_free" not in _common._loaded
+    # each charge is the solver's run: at least the estimate, at most the whole solve around it
+    assert all(est <= s <= t for s, t in zip(spent, took, strict=True))
+    assert max(spent) > 2 * est

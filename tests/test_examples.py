@@ -98,5 +98,18 @@ def test_zero_order_far_horizon_is_cheap_and_honest():
     assert np.all(np.isfinite(tr.omega)) and np.all(np.isfinite(tr.velocity))
     assert np.isfinite(tr.error_bound["attitude"][0]) and np.isnan(tr.error_bound["attitude"][1])
     assert any("not computed (null) beyond t = " in w for w in tr.warnings)
+    # the warning names where the estimates stop, also when no output time has one (it said "beyond t = 0 s"):
+    # the last time with an estimate, and the first without
+    from rigidspin.analytic import thrusting
+
+    h = thrusting.estimate_horizon(case.inertia, case.torque_at_zero, case.omega0)
+    assert 1e3 < h < 1e6
+    est = thrusting.attitude_error_estimate([h * (1 - 1e-6), h * (1 + 1e-6)], case.inertia, case.torque_at_zero,
+                                            case.omega0)
+    assert np.isfinite(est[0]) and np.isnan(est[1])
+    one = rigidspin.solve(case.replace(t=[1e4]), "zero-order")
+    said = [w for w in one.warnings if "not computed (null)" in w]
+    assert len(said) == 1 and f"attitude and velocity error estimates not computed (null) beyond t = {h:.6g} s" \
+        in said[0]
     # v_z of the axial thrust alone grows like f_z t / m (Beck & Longuski Eq. 85 corrected)
     assert abs(tr.velocity[1, 2] - 10.0 * 1e6 / 2000.0) < 1e-2 * 5000.0

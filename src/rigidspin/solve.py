@@ -38,6 +38,7 @@ from dataclasses import replace
 import numpy as np
 
 from . import numerical
+from .analytic._common import metered
 from .case import METHODS, Case, CaseError
 from .solver import MethodError, Solver
 from .trajectory import Trajectory
@@ -486,7 +487,7 @@ def _run(solver: Solver, case: Case) -> Trajectory:
     intermediate steps stay inside (any non-finite number that reaches the result is refused by
     :func:`_check_finite`, with a message)."""
     try:
-        with np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
+        with metered(), np.errstate(over="ignore", invalid="ignore", divide="ignore", under="ignore"):
             return solver.run(case)
     except CaseError:
         raise

@@ -356,7 +356,41 @@ def resolve_engine(engine: str, family: str | None = None, work: float = 0.0) ->
     got = _rent_or_buy(family, spent)
     if got == "numpy":
         _spent[family] = spent
+        m = getattr(_meter, "on", None)
+        if m is not None:  # inside metered(): the call's measured time replaces the estimate where it is larger
+            m[0] += float(work)
+            m[1].add(family)
     return got
+
+
+_meter = threading.local()  # per thread: [estimated numpy seconds charged, families that rented] of metered()
+
+
+@contextlib.contextmanager
+def metered():
+    """Around one solver's run (:func:`rigidspin.solve._run`): the rent-or-buy rule charges what the numpy path
+    took, not only its estimate (``work``, from :data:`NUMPY_COST`). The estimates are per call and per output
+    time; a single time's numpy path measured 3.4 ms for Theorem 3 and 9.5 ms for Euler-Poinsot against 1 and
+    0.3 ms estimated (their double-double set-up), so a process solving one time after another (an Ephemeris, an
+    Orekit provider's dates) rented 3-30x longer than the rule's promise of about twice the better choice. The
+    elapsed time of the block, less the estimates it was charged, is added to the families that took the numpy
+    path in it (shared equally, families loaded meanwhile left out); nested blocks are measured by the outermost."""
+    if getattr(_meter, "on", None) is not None:
+        yield
+        return
+    import time
+
+    m = _meter.on = [0.0, set()]
+    start = time.perf_counter()
+    try:
+        yield
+    finally:
+        _meter.on = None
+        extra = time.perf_counter() - start - m[0]
+        fams = [f for f in m[1] if f not in _loaded]
+        if fams and extra > 0.0:
+            for f in fams:
+                _spent[f] = _spent.get(f, 0.0) + extra / len(fams)
 
 
 def batch_engine(families, work: float) -> str:

@@ -392,9 +392,13 @@ def _spinup_trajectory(case: Case, method: str, solution: str, omega, bound, bou
     warns.append("attitude: small-angle approximation (Beck & Longuski Eq. 22); error_bound.attitude is an "
                  "estimate, not a proven bound")
     if np.any(np.isnan(att_est)):
-        t_ok = case.t[~np.isnan(att_est)]
-        warns.append("attitude error estimate not computed (null) beyond t = "
-                     f"{(t_ok.max() if t_ok.size else 0.0):.6g} s: its nutation grid would grow with the horizon")
+        # where the estimates stop: the case's own horizon of them (it said "beyond t = 0 s", the last output time
+        # that had one, when no output time had one: a single time at 1e4 s, say)
+        both = vel_est is not None
+        h = thrusting.estimate_horizon(case.inertia, case.torque_at_zero, case.omega0)
+        warns.append(f"attitude {'and velocity ' if both else ''}error estimate{'s' if both else ''} not computed "
+                     f"(null) beyond t = {h:.6g} s: {'their' if both else 'its'} nutation grid would pass "
+                     f"{thrusting.MAX_ESTIMATE_GRID:,} points (its cost grows with the horizon)")
     if vel is not None:
         part = "Eq. 84 (full small-angle)" if case.axial_velocity == "full" else "Eq. 85 (approximation)"
         warns.append(f"velocity: Beck & Longuski small-angle solution, axial part by {part}, "

@@ -1042,6 +1042,13 @@ def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str
 MAX_ESTIMATE_GRID = 200_001
 
 
+def estimate_horizon(inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike) -> float:
+    """The largest time, s, at which :func:`attitude_error_estimate` and :func:`velocity_error_estimate` are
+    computed (their grid of 3 points per radian of nutation has at most MAX_ESTIMATE_GRID points); beyond it
+    they are NaN. ValueError on inputs :func:`euler_angles` refuses."""
+    return _horizon_for_grid(_params(inertia, torque, omega0), MAX_ESTIMATE_GRID)
+
+
 def _horizon_for_grid(p: _Params, n: int) -> float:
     """Largest t whose estimate grid has at most ``n`` points (bisection on :func:`_grid_size_one`), some
     80 steps on Python floats."""
