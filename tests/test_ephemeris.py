@@ -46,3 +46,39 @@ def test_outside_the_span_is_refused():
         e.at(e.span * (1 + 1e-12) + 1e-9)
     with pytest.raises(CaseError, match=r"^t: times must be finite"):
         e.at([np.nan])
+
+
+def test_dates_of_a_zero_order_case_skip_the_error_estimates():
+    """An Ephemeris takes the motion alone (registry.motion_only): a Galileo date is the solve's motion at that
+    time, bit for bit, without the error estimates' grid over [0, t] (NaN inside the block, computed outside it)."""
+    from rigidspin.analytic import registry, thrusting
+
+    case = example("galileo-spinup")
+    t = np.array([3.0, 150.0, 222.0])
+    full = solve(case.replace(t=t), "zero-order")
+    with registry.motion_only():
+        bare = solve(case.replace(t=t), "zero-order")
+    for part in ("omega", "R_NB", "velocity"):
+        assert np.array_equal(getattr(bare, part), getattr(full, part)), part
+    assert np.isnan(bare.error_bound["attitude"]).all() and np.isnan(bare.error_bound["velocity"]).all()
+    assert np.isfinite(full.error_bound["attitude"]).all() and np.isfinite(full.error_bound["velocity"]).all()
+    # the block ends with its exception too
+    with pytest.raises(RuntimeError), registry.motion_only():
+        raise RuntimeError
+    assert np.isfinite(solve(case.replace(t=t), "zero-order").error_bound["attitude"]).all()
+    # the ephemeris' dates never ask for the estimates
+    calls = []
+    real = thrusting.error_estimates
+
+    def spy(*a, **k):
+        calls.append(1)
+        return real(*a, **k)
+
+    e = ephemeris(case)
+    try:
+        thrusting.error_estimates = spy
+        got = e.at(t)
+    finally:
+        thrusting.error_estimates = real
+    assert not calls
+    assert np.array_equal(got.R_NB, full.R_NB) and np.array_equal(got.omega, full.omega)

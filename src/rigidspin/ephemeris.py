@@ -161,6 +161,7 @@ class Ephemeris:
 
     def at(self, t: ArrayLike) -> State:
         """The motion at times ``t`` (s from the case's t = 0, any order, inside ``[0, span]``)."""
+        from .analytic.registry import motion_only
         from .solve import _solve_phase
 
         t = self.check_times(t)
@@ -178,8 +179,9 @@ class Ephemeris:
             idx = sel[order]
             if k in self._dense:
                 R[idx], w[idx] = _from_dense(self._dense[k], p.case, local[order])
-            else:
-                tr = _solve_phase(p.case.replace(t=local[order]), p.method, angles=False)
+            else:  # the motion alone: this date's error estimates would be thrown away (registry.motion_only)
+                with motion_only():
+                    tr = _solve_phase(p.case.replace(t=local[order]), p.method, angles=False)
                 R[idx], w[idx] = tr.R_NB, tr.omega
             M = _torque(p.case.torque_body, p.case.torque_rotating, local[order])
             wd[idx] = (M - np.cross(w[idx], w[idx] * I)) / I

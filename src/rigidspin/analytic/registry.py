@@ -8,6 +8,9 @@ onto their arguments, says when each applies, and packs a
 
 from __future__ import annotations
 
+import contextlib
+import threading
+
 import numpy as np
 
 from ..case import Case
@@ -321,6 +324,24 @@ def _beck_frame(case: Case):
     return np.zeros(3), np.asarray(case.R0)
 
 
+_motion = threading.local()
+
+
+@contextlib.contextmanager
+def motion_only():
+    """Within the block (per thread), Beck & Longuski's attitude and velocity error estimates are not computed (NaN):
+    for a caller that takes the motion alone. An :class:`~rigidspin.ephemeris.Ephemeris` evaluates a case one date
+    at a time and reports its whole solve's error figures; each date's estimates integrate the nutation over
+    [0, t] (3 points per radian: 670 on Galileo's 222 s, 184,228 at 5,000 s), a cost that grows with the date
+    and is thrown away."""
+    prev = getattr(_motion, "on", False)
+    _motion.on = True
+    try:
+        yield
+    finally:
+        _motion.on = prev
+
+
 def _beck_attitude_velocity(case: Case):
     """R_NB (N,3,3), velocity (N,3) or None, angles, warnings from Beck & Longuski."""
     M = case.torque_at_zero
@@ -350,6 +371,10 @@ def _beck_attitude_velocity(case: Case):
         R_NB = R_frame @ R_NB
         vel = None if vp is None else vp @ R_frame.T
     warns = list(thrusting.small_angle_warnings(angles))
+    in_N = case.euler312_0 is not None or np.array_equal(case.R0, np.eye(3))
+    if getattr(_motion, "on", False):  # the motion alone (motion_only): no estimate is computed
+        nan = np.full(case.t.shape, np.nan)
+        return R_NB, vel, angles, in_N, warns, nan, None if vel is None else nan.copy(), w_model
     # |delta v| is a norm, the same in the frame N' of the angles and in N; both estimates from one grid
     att_est, vel_est = thrusting.error_estimates(case.t, case.inertia, M, case.omega0, e0,
                                                  None if vel is None else case.force_body, case.mass,
@@ -365,7 +390,6 @@ def _beck_attitude_velocity(case: Case):
         att_est = att_est + rotation_angle_between(dcm_from_euler312(angles), dcm_from_euler312(ang_ex))
         if vel_est is not None:
             vel_est = vel_est + np.linalg.norm(vp - vp_ex, axis=-1)
-    in_N = case.euler312_0 is not None or np.array_equal(case.R0, np.eye(3))
     return R_NB, vel, angles, in_N, warns, att_est, vel_est, w_model
 
 
@@ -391,7 +415,7 @@ def _spinup_trajectory(case: Case, method: str, solution: str, omega, bound, bou
         )
     warns.append("attitude: small-angle approximation (Beck & Longuski Eq. 22); error_bound.attitude is an "
                  "estimate, not a proven bound")
-    if np.any(np.isnan(att_est)):
+    if np.any(np.isnan(att_est)) and not getattr(_motion, "on", False):
         # where the estimates stop: the case's own horizon of them (it said "beyond t = 0 s", the last output time
         # that had one, when no output time had one: a single time at 1e4 s, say)
         both = vel_est is not None
