@@ -27,7 +27,12 @@ import sys
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
-CASES = ("romano-theorem3", "romano-sphere", "tumbling-asteroid", "galileo-spinup")
+#: (label, example, time.stop or None for the example's own): the last, Galileo's zero order over 3,000 s, where each
+#: date's error estimates (a nutation grid over [0, t], which an Ephemeris throws away) cost up to 70 ms before
+#: registry.motion_only
+CASES = (("romano-theorem3", "romano-theorem3", None), ("romano-sphere", "romano-sphere", None),
+         ("tumbling-asteroid", "tumbling-asteroid", None), ("galileo-spinup", "galileo-spinup", None),
+         ("galileo-spinup, 3,000 s", "galileo-spinup", 3000.0))
 N = 1000
 
 _ONE = """
@@ -37,6 +42,8 @@ import rigidspin
 from rigidspin.analytic import _common
 from rigidspin.ephemeris import ephemeris
 c = rigidspin.example({name!r})
+if {stop!r} is not None:
+    c = c.replace(t=np.linspace(0.0, {stop!r}, 301))
 t0 = time.perf_counter()
 e = ephemeris(c)  # one solve over the whole span (the provider's build)
 ts = np.random.default_rng(20261224).uniform(0.0, e.span, {n})
@@ -50,12 +57,12 @@ print(json.dumps({{"total": total, "switched": switched}}))
 """
 
 
-def _run(name: str, engine: str) -> dict:
+def _run(name: str, stop, engine: str) -> dict:
     env = {k: v for k, v in os.environ.items() if k != "RIGIDSPIN_ENGINE"}
     if engine != "auto":
         env["RIGIDSPIN_ENGINE"] = engine
-    r = subprocess.run([sys.executable, "-c", _ONE.format(name=name, n=N)], env=env, capture_output=True, text=True,
-                       timeout=600, check=True)
+    r = subprocess.run([sys.executable, "-c", _ONE.format(name=name, stop=stop, n=N)], env=env, capture_output=True,
+                       text=True, timeout=600, check=True)
     return json.loads(r.stdout.strip().splitlines()[-1])
 
 
@@ -64,12 +71,12 @@ def main() -> None:
     load = os.getloadavg()[0]
     lines = [f"# {N:,} one-time Ephemeris evaluations in a new process, s in total "
              f"({datetime.datetime.now():%Y-%m-%d %H:%M}, load {load:.2f}, {os.cpu_count()} cores, warm numba cache)",
-             f"{'case':20s} {'auto':>7s} {'numpy':>7s} {'numba':>7s} {'switched':>9s} {'auto / best':>12s}"]
-    for name in CASES:
-        got = {eng: _run(name, eng) for eng in ("auto", "numpy", "numba")}
+             f"{'case':24s} {'auto':>7s} {'numpy':>7s} {'numba':>7s} {'switched':>9s} {'auto / best':>12s}"]
+    for label, name, stop in CASES:
+        got = {eng: _run(name, stop, eng) for eng in ("auto", "numpy", "numba")}
         best = min(got["numpy"]["total"], got["numba"]["total"])
         sw = got["auto"]["switched"]
-        lines.append(f"{name:20s} {got['auto']['total']:7.2f} {got['numpy']['total']:7.2f} "
+        lines.append(f"{label:24s} {got['auto']['total']:7.2f} {got['numpy']['total']:7.2f} "
                      f"{got['numba']['total']:7.2f} {('-' if sw is None else f'date {sw}'):>9s} "
                      f"{got['auto']['total'] / best:12.2f}")
         print(lines[-1], flush=True)
