@@ -7,3 +7,40 @@ import os
 # explicitly (engine="numpy", the engine fixtures); the rent-or-buy rule of "auto" itself is tested with
 # this variable unset (tests/test_engine_policy.py)
 os.environ.setdefault("RIGIDSPIN_ENGINE", "numba")
+
+
+def pytest_configure(config):
+    """A whole parallel run (``make test`` / ``make sweep``: pytest-xdist's ``-n``) with numba's cache cold (a fresh
+    clone, as CI's; or a kernel's source changed) compiles the cold kernel families first, each once, in parallel
+    processes (``python -m rigidspin.analytic.warmup FAMILY``, under its lock). Without this every worker compiled
+    each family its first test needed, the two workers mostly the same ones at the same time. A worker, a run without
+    ``-n`` (one file, say) or ``RIGIDSPIN_ENGINE=numpy`` leaves it to the kernels' first use."""
+    import subprocess
+    import sys
+    import time
+
+    if hasattr(config, "workerinput") or not getattr(config.option, "numprocesses", None):
+        return
+    if os.environ.get("RIGIDSPIN_ENGINE", "").strip().lower() == "numpy":
+        return
+    from rigidspin.analytic import _common
+
+    if not _common._numba_importable():
+        return
+    cold = [f for f in _common.FAMILIES if not _common._cache_warm(f)]
+    if not cold:
+        return
+    t0 = time.perf_counter()
+    width = max(1, min(len(cold), os.cpu_count() or 1))
+    sys.stderr.write(f"conftest: compiling numba kernels ({', '.join(cold)}; cache cold), {width} at a time\n")
+    env = dict(os.environ, RIGIDSPIN_ENGINE="numba")
+    running: list = []
+    for family in cold:
+        while len(running) >= width:
+            running = [p for p in running if p.poll() is None] or []
+            if len(running) >= width:
+                time.sleep(0.2)
+        running.append(subprocess.Popen([sys.executable, "-m", "rigidspin.analytic.warmup", family], env=env))
+    for p in running:
+        p.wait()
+    sys.stderr.write(f"conftest: compiled in {time.perf_counter() - t0:.0f} s\n")
