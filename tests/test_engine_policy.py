@@ -240,6 +240,7 @@ def test_metered_charges_the_measured_numpy_time(policy):
             assert _common.resolve_engine("auto", "spherical", 1e-3) == "numpy"
         time.sleep(0.05)
     assert 0.05 <= _common._spent["spherical"] < 0.5
+    before_import = _common._spent["spherical"]
     # no family rented in the block: nothing charged; a family bought in the block: not charged either
     with _common.metered():
         time.sleep(0.02)
@@ -253,6 +254,17 @@ def test_metered_charges_the_measured_numpy_time(policy):
     with _common.metered():
         assert _common.resolve_engine("auto", "torque_free", 0.3) == "numpy"
     assert _common._spent["torque_free"] == pytest.approx(0.3)
+    # a block that imported a module (a process's first solve: 0.3-0.4 s of imports) keeps its estimate
+    import sys
+    import types
+
+    policy.setitem(sys.modules, "_rigidspin_metered_probe", None)
+    del sys.modules["_rigidspin_metered_probe"]
+    with _common.metered():
+        assert _common.resolve_engine("auto", "spherical", 1e-3) == "numpy"
+        sys.modules["_rigidspin_metered_probe"] = types.ModuleType("_rigidspin_metered_probe")
+        time.sleep(0.05)
+    assert _common._spent["spherical"] == pytest.approx(before_import + 1e-3)
 
 
 def test_one_time_solves_are_charged_their_numpy_time(policy):

@@ -374,13 +374,17 @@ def metered():
     0.3 ms estimated (their double-double set-up), so a process solving one time after another (an Ephemeris, an
     Orekit provider's dates) rented 3-30x longer than the rule's promise of about twice the better choice. The
     elapsed time of the block, less the estimates it was charged, is added to the families that took the numpy
-    path in it (shared equally, families loaded meanwhile left out); nested blocks are measured by the outermost."""
+    path in it (shared equally, families loaded meanwhile left out); nested blocks are measured by the outermost.
+    A block that imported modules keeps its estimate: it measured their import (a process's first solve imports
+    0.3-0.4 s of modules on this machine), which either engine pays once."""
     if getattr(_meter, "on", None) is not None:
         yield
         return
+    import sys
     import time
 
     m = _meter.on = [0.0, set()]
+    n_modules = len(sys.modules)
     start = time.perf_counter()
     try:
         yield
@@ -388,7 +392,7 @@ def metered():
         _meter.on = None
         extra = time.perf_counter() - start - m[0]
         fams = [f for f in m[1] if f not in _loaded]
-        if fams and extra > 0.0:
+        if fams and extra > 0.0 and len(sys.modules) == n_modules:
             for f in fams:
                 _spent[f] = _spent.get(f, 0.0) + extra / len(fams)
 
