@@ -228,27 +228,34 @@ def test_batch_blocks_are_pinned(policy):
             pass
 
 
+def _burn(seconds: float) -> None:
+    """Work this thread's CPU for ``seconds`` (what metered() measures; a sleep is not work)."""
+    import time
+
+    t0 = time.thread_time()
+    while time.thread_time() - t0 < seconds:
+        pass
+
+
 def test_metered_charges_the_measured_numpy_time(policy):
     """Inside metered() (each solver run) the rule charges what the numpy path took where that is more than its
     estimate: a one-time solve's numpy set-up is milliseconds against the estimate's fraction of one, and a
     process of such solves (an Ephemeris, an Orekit provider) rented 3-30x past the load's cost."""
-    import time
-
     with _common.metered():
         assert _common.resolve_engine("auto", "spherical", 1e-3) == "numpy"
         with _common.metered():  # nested: measured once, by the outermost
             assert _common.resolve_engine("auto", "spherical", 1e-3) == "numpy"
-        time.sleep(0.05)
+        _burn(0.05)
     assert 0.05 <= _common._spent["spherical"] < 0.5
     before_import = _common._spent["spherical"]
     # no family rented in the block: nothing charged; a family bought in the block: not charged either
     with _common.metered():
-        time.sleep(0.02)
+        _burn(0.02)
     assert set(_common._spent) == {"spherical"}
     with _common.metered():
         assert _common.resolve_engine("auto", "thrusting", 1e-3) == "numpy"
         assert _common.resolve_engine("auto", "thrusting", 2 * _common.LOAD_SECONDS) == "numba"
-        time.sleep(0.02)
+        _burn(0.02)
     assert _common._spent["thrusting"] == pytest.approx(1e-3)
     # an estimate larger than the measured time stands
     with _common.metered():
@@ -263,7 +270,7 @@ def test_metered_charges_the_measured_numpy_time(policy):
     with _common.metered():
         assert _common.resolve_engine("auto", "spherical", 1e-3) == "numpy"
         sys.modules["_rigidspin_metered_probe"] = types.ModuleType("_rigidspin_metered_probe")
-        time.sleep(0.05)
+        _burn(0.05)
     assert _common._spent["spherical"] == pytest.approx(before_import + 1e-3)
 
 
@@ -287,3 +294,22 @@ def test_one_time_solves_are_charged_their_numpy_time(policy):
     # each charge is the solver's run: at least the estimate, at most the whole solve around it
     assert all(est <= s <= t for s, t in zip(spent, took, strict=True))
     assert max(spent) > 2 * est
+
+
+def test_metered_threads_are_charged_their_own_work(policy):
+    """Threads solving at once are each charged their own CPU time: by wall time each block also counted the other
+    thread's work while it waited for the interpreter lock (two threads: about twice the charge)."""
+    import threading
+
+    def solves():
+        for _ in range(4):
+            with _common.metered():
+                assert _common.resolve_engine("auto", "torque_free", 1e-4) == "numpy"
+                _burn(0.03)
+
+    threads = [threading.Thread(target=solves) for _ in range(2)]
+    for th in threads:
+        th.start()
+    for th in threads:
+        th.join()
+    assert 8 * 0.03 <= _common._spent["torque_free"] <= 1.3 * 8 * 0.03

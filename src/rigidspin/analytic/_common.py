@@ -352,10 +352,12 @@ def resolve_engine(engine: str, family: str | None = None, work: float = 0.0) ->
         return block
     if family is None or family in _loaded:
         return "numba"
-    spent = _spent.get(family, 0.0) + float(work)
-    got = _rent_or_buy(family, spent)
+    with _spent_lock:  # threads that solve at once (an Orekit provider's, say) each add their work
+        spent = _spent.get(family, 0.0) + float(work)
+        got = _rent_or_buy(family, spent)
+        if got == "numpy":
+            _spent[family] = spent
     if got == "numpy":
-        _spent[family] = spent
         m = getattr(_meter, "on", None)
         if m is not None:  # inside metered(): the call's measured time replaces the estimate where it is larger
             m[0] += float(work)
@@ -364,17 +366,21 @@ def resolve_engine(engine: str, family: str | None = None, work: float = 0.0) ->
 
 
 _meter = threading.local()  # per thread: [estimated numpy seconds charged, families that rented] of metered()
+_spent_lock = threading.Lock()
 
 
 @contextlib.contextmanager
 def metered():
-    """Around one solver's run (:func:`rigidspin.solve._run`): the rent-or-buy rule charges what the numpy path
-    took, not only its estimate (``work``, from :data:`NUMPY_COST`). The estimates are per call and per output
+    """Around one solver's run (:func:`rigidspin.solve._run`: a solve, an Ephemeris date; solve_batch decides once
+    per call, :func:`batch_engine`): the rent-or-buy rule charges what the run took, not only its numpy paths'
+    estimates (``work``, from :data:`NUMPY_COST`). The estimates are per call and per output
     time; a single time's numpy path measured 3.4 ms for Theorem 3 and 9.5 ms for Euler-Poinsot against 1 and
     0.3 ms estimated (their double-double set-up), so a process solving one time after another (an Ephemeris, an
     Orekit provider's dates) rented 3-30x longer than the rule's promise of about twice the better choice. The
-    elapsed time of the block, less the estimates it was charged, is added to the families that took the numpy
-    path in it (shared equally, families loaded meanwhile left out); nested blocks are measured by the outermost.
+    run's CPU time in its thread (``time.thread_time``: threads solving at once are not charged each other's work,
+    as wall time charged them while they waited for the interpreter lock; the run's checks and result building are
+    in it too), less the estimates it was charged, is added to the families that took the numpy path in it (shared
+    equally, families loaded meanwhile left out); nested blocks are measured by the outermost.
     A block that imported modules keeps its estimate: it measured their import (a process's first solve imports
     0.3-0.4 s of modules on this machine), which either engine pays once."""
     if getattr(_meter, "on", None) is not None:
@@ -385,16 +391,17 @@ def metered():
 
     m = _meter.on = [0.0, set()]
     n_modules = len(sys.modules)
-    start = time.perf_counter()
+    start = time.thread_time()
     try:
         yield
     finally:
         _meter.on = None
-        extra = time.perf_counter() - start - m[0]
+        extra = time.thread_time() - start - m[0]
         fams = [f for f in m[1] if f not in _loaded]
         if fams and extra > 0.0 and len(sys.modules) == n_modules:
-            for f in fams:
-                _spent[f] = _spent.get(f, 0.0) + extra / len(fams)
+            with _spent_lock:
+                for f in fams:
+                    _spent[f] = _spent.get(f, 0.0) + extra / len(fams)
 
 
 def batch_engine(families, work: float) -> str:
