@@ -48,6 +48,7 @@ body during spinning-up maneuvers", AIAA (1994), Eqs. 2-85.
 
 from __future__ import annotations
 
+from functools import lru_cache
 from typing import NamedTuple
 
 import numpy as np
@@ -1016,7 +1017,7 @@ def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str
         # The estimates integrate the nutation on a grid (3 points per radian); past MAX_ESTIMATE_GRID points
         # its cost would grow with the horizon, so they are not computed there (NaN: unknown), rather than
         # returned under-resolved; the times within the limit get them.
-        ok = tt <= _horizon_for_grid(p, MAX_ESTIMATE_GRID)
+        ok = tt <= _estimate_horizon(p)
         att = np.full(tt.shape, np.nan)
         vel = None if force is None else np.full(tt.shape, np.nan)
         if np.any(ok):
@@ -1046,7 +1047,14 @@ def estimate_horizon(inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike) -
     """The largest time, s, at which :func:`attitude_error_estimate` and :func:`velocity_error_estimate` are
     computed (their grid of 3 points per radian of nutation has at most MAX_ESTIMATE_GRID points); beyond it
     they are NaN. ValueError on inputs :func:`euler_angles` refuses."""
-    return _horizon_for_grid(_params(inertia, torque, omega0), MAX_ESTIMATE_GRID)
+    return _estimate_horizon(_params(inertia, torque, omega0))
+
+
+@lru_cache(maxsize=64)
+def _estimate_horizon(p: _Params) -> float:
+    """:func:`estimate_horizon` of one case's constants, kept: a solve past it asks twice (its estimates, to know
+    which times get one; its warning, to say where they stop), and the bisection costs about 0.13 ms."""
+    return _horizon_for_grid(p, MAX_ESTIMATE_GRID)
 
 
 def _horizon_for_grid(p: _Params, n: int) -> float:
