@@ -240,7 +240,7 @@ def _burn(seconds: float) -> None:
 def test_metered_charges_the_measured_numpy_time(policy):
     """Inside metered() (each solver run) the rule charges what the numpy path took where that is more than its
     estimate: a one-time solve's numpy set-up is milliseconds against the estimate's fraction of one, and a
-    process of such solves (an Ephemeris, an Orekit provider) rented 3-30x past the load's cost."""
+    process of such solves (an Ephemeris, an Orekit provider) rented far past the load's cost."""
     with _common.metered():
         assert _common.resolve_engine("auto", "spherical", 1e-3) == "numpy"
         with _common.metered():  # nested: measured once, by the outermost

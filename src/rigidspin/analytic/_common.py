@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import contextlib
+import sys
 import threading
+import time
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -357,11 +359,10 @@ def resolve_engine(engine: str, family: str | None = None, work: float = 0.0) ->
         got = _rent_or_buy(family, spent)
         if got == "numpy":
             _spent[family] = spent
-    if got == "numpy":
-        m = getattr(_meter, "on", None)
-        if m is not None:  # inside metered(): the call's measured time replaces the estimate where it is larger
-            m[0] += float(work)
-            m[1].add(family)
+            m = getattr(_meter, "on", None)
+            if m is not None:  # inside metered(): the run's measured time replaces the estimate where it is larger
+                m[0] += float(work)
+                m[1].add(family)
     return got
 
 
@@ -376,7 +377,8 @@ def metered():
     estimates (``work``, from :data:`NUMPY_COST`). The estimates are per call and per output
     time; a single time's numpy path measured 3.4 ms for Theorem 3 and 9.5 ms for Euler-Poinsot against 1 and
     0.3 ms estimated (their double-double set-up), so a process solving one time after another (an Ephemeris, an
-    Orekit provider's dates) rented 3-30x longer than the rule's promise of about twice the better choice. The
+    Orekit provider's dates) rented past the rule's promise of about twice the better choice (1.39-4.65x it over
+    1,000 one-time dates, benchmarks/bench_repeated_calls.py). The
     run's CPU time in its thread (``time.thread_time``: threads solving at once are not charged each other's work,
     as wall time charged them while they waited for the interpreter lock; the run's checks and result building are
     in it too), less the estimates it was charged, is added to the families that took the numpy path in it (shared
@@ -386,9 +388,6 @@ def metered():
     if getattr(_meter, "on", None) is not None:
         yield
         return
-    import sys
-    import time
-
     m = _meter.on = [0.0, set()]
     n_modules = len(sys.modules)
     start = time.thread_time()
