@@ -553,6 +553,42 @@ def test_trajectory_series_horizon_compiled():
     assert nb.trajectory(t, I1, M1, w1, np.zeros(3)) is None
 
 
+def test_dense_trajectory_with_a_velocity_takes_the_step_series():
+    """With a force and at least as many output times as the step series has steps, the kernel takes the series
+    for the whole trajectory (path 2; about half the cost of the Fresnel form's velocity integrals a time), where
+    the numpy path keeps the Fresnel form: the two agree to the round-off of the model's phase (measured up to
+    1.7 eps x phase x the angles' scale over these cases, 1.5e-13 rad; held to 4x), the velocity to that of
+    |f| T / m (measured within 0.2 of its tolerance). Fewer times, or no force, keep the Fresnel form (path 0)."""
+    eps = np.finfo(float).eps
+    rng = np.random.default_rng(20261224)
+    T, I, M, w0, f, m, e0, v0 = _sweep(rng, 40)
+    dense = 0
+    for k in range(len(T)):
+        P, _bad, _msgs = thrusting._params_arr(I[k], M[k], w0[k])
+        lam, tau0, mu, kap = (float(v[0, 0]) for v in (P.lam, P.tau0, P.mu, P.kappa))
+        steps = int(thrusting._taylor_steps(T[k], lam, tau0, mu, kap))
+        series = bool(thrusting._taylor_mask(np.array([[T[k]]]), P)[0, 0])
+        t = np.linspace(0.0, T[k], steps + 1 + 7 * k)
+        vz = "full" if k % 2 == 0 else "eq85"
+        r, path = nb.trajectory(t, I[k], M[k], w0[k], e0[k], f[k], m[k], v0[k], vz=vz, with_path=True)
+        if r is None:  # its constants at tau0 need chirp's growing quadrature: the numpy path's
+            continue
+        assert path == (1 if series else 2), k
+        dense += path == 2
+        b_ang, b_v = thrusting.angles_and_velocity(t, I[k], M[k], w0[k], e0[k], f[k], m[k], v0[k], vz=vz,
+                                                   engine="numpy")
+        phase = max(abs(mu), abs(kap)) * (0.5 * tau0 * tau0 + float(thrusting._int_abs_tau(tau0, tau0 + T[k] / lam)))
+        assert np.abs(r[1] - b_ang).max() <= 4.0 * eps * phase * np.abs(b_ang[:, :2]).max() + 1e-15, k
+        vtol = 4.0 * eps * phase * np.linalg.norm(f[k]) * T[k] / m[k] + VEL_ULPS * eps * np.abs(b_v).max()
+        assert np.abs(r[2] - b_v).max() <= vtol, k
+        # fewer times than steps, or no force: the Fresnel form (unless the numpy path's own series)
+        few = np.linspace(0.0, T[k], max(steps // 2, 2))
+        assert nb.trajectory(few, I[k], M[k], w0[k], e0[k], f[k], m[k], v0[k], vz=vz, with_path=True)[1] == \
+            (1 if series else 0), k
+        assert nb.trajectory(t, I[k], M[k], w0[k], e0[k], with_path=True)[1] == (1 if series else 0), k
+    assert dense >= 15
+
+
 def test_compiled_error_estimates_equal_numpy():
     """error_estimates on the compiled kernel (the model on the grid, the rates and scipy's cumulative Simpson
     rule in numba) against attitude_error_estimate and velocity_error_estimate on the numpy path."""
@@ -583,10 +619,11 @@ def test_cumulative_simpson_is_scipys():
 def test_estimates_on_the_output_grid():
     """Where the output times are a uniform grid from 0 with n..2n points (n: the estimates' own grid), both
     engines integrate on them (the compiled one from the model the caller already has: the same values as
-    evaluating it again); the estimates equal the numpy path's to round-off, and those on the estimates' own
-    grid (3 points per radian of nutation, linearly interpolated to the output times: measured within 4.4e-3
-    of the largest, here held to 1e-2) where they differ by that interpolation; a non-uniform set of times
-    keeps the own grid."""
+    evaluating it again, to round-off: the model with a force and this many times comes from the step series,
+    the estimates' own evaluation, without one, from the Fresnel form); the estimates equal the numpy path's to
+    round-off, and those on the estimates' own grid (3 points per radian of nutation, linearly interpolated to
+    the output times: measured within 4.4e-3 of the largest, here held to 1e-2) where they differ by that
+    interpolation; a non-uniform set of times keeps the own grid."""
     rng = np.random.default_rng(23)
     T, I, M, w0, f, m, e0, v0 = _sweep(rng, 12)
     used = 0
@@ -605,8 +642,8 @@ def test_estimates_on_the_output_grid():
                                              model=r[:2])
         att1, vel1 = thrusting.error_estimates(t, I[k], M[k], w0[k], e0[k], f[k], m[k], engine="numba")
         att0, vel0 = thrusting.error_estimates(t, I[k], M[k], w0[k], e0[k], f[k], m[k], engine="numpy")
-        assert np.abs(att - att1).max() <= 1e-14 * max(att1.max(), 1e-300), k
-        assert np.abs(vel - vel1).max() <= 1e-14 * max(vel1.max(), 1e-300), k
+        assert np.abs(att - att1).max() <= 1e-12 * max(att1.max(), 1e-300), k
+        assert np.abs(vel - vel1).max() <= 1e-12 * max(vel1.max(), 1e-300), k
         assert np.abs(att - att0).max() <= 1e-12 * max(att0.max(), 1e-300), k
         assert np.abs(vel - vel0).max() <= 1e-12 * max(vel0.max(), 1e-300), k
         own = thrusting.attitude_error_estimate(t, I[k], M[k], w0[k], e0[k], n_grid=n, engine="numpy")

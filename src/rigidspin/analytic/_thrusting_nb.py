@@ -1235,12 +1235,14 @@ def _batch_serial(tf, I, M, w0, e0, v0, fb, ms, has_v, vz_full, tab, out, status
 
 
 @_jit_par
-def _trajectory(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out, status):
+def _trajectory(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out, status, path):
     """One case at the times ``t`` (N,): its constants once (:func:`_params_nb`, :func:`_start`), then
     every time by :func:`_point` on numba's threads (each time computed alone: no reduction across times).
     ``status[i]`` 1 where the numpy path must compute time i; every entry 1 where the case itself is not
     covered (bad input, a constant not covered, or a horizon the numpy path gives the step series: its
-    choice is made per case by the last time, ``thrusting._taylor_mask``)."""
+    choice is made per case by the last time, ``thrusting._taylor_mask``). ``path[0]``: 0 the Fresnel form,
+    1 the numpy path's step series, 2 the step series for dense output times with a velocity (below)."""
+    path[0] = 0
     n = t.shape[0]
     for i in range(n):
         status[i] = 1
@@ -1262,7 +1264,17 @@ def _trajectory(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out, status):
     # and refuses where its chirp quadrature would not be bounded, so the kernel covers the same cases
     if not _start(w0, e0, fb, m, has_v, vz_full, tab, c):
         return
-    if series:
+    # Dense output times with a velocity (derived here, a choice of evaluation only): the Fresnel form costs about
+    # 2.5 us a time with the velocity's J_0-type integrals (Eqs. 54-57, 84), the step series about 1.2 us a step
+    # and a time (measured), so where its steps are no more than the times it is taken for the whole trajectory
+    # (the Galileo case at 1,000 times over 222 s: 178 steps). Both evaluate the same model: they agree to the
+    # round-off of its phase (eps times the phase, in rad, of the angles' scale; the tests measure it), as the
+    # series and the Fresnel form do where the numpy path itself switches (its test of continuity). The numpy
+    # path keeps the Fresnel form there: it is the reference, and its series would cost more (thrusting._taylor_mask).
+    steps = _series_steps(t_end, c[_P_LAM], c[_P_TAU0], c[_P_MU], c[_P_KAP])
+    dense = has_v and steps <= n and steps <= _SERIES_MAX_STEPS
+    if series or dense:
+        path[0] = 1 if series else 2
         X, h = _series_states(t_end, w0, e0, v0, fb, m, has_v, c)
         for i in _prange(n):
             status[i] = 0 if _series_point(t[i], X, h, e0, v0, fb, m, has_v, vz_full, tab, c, out[i]) else 1
@@ -1271,23 +1283,25 @@ def _trajectory(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out, status):
         status[i] = 0 if _point(t[i], e0, v0, fb, m, has_v, vz_full, tab, c, out[i]) else 1
 
 
-def trajectory(t, inertia, torque, omega0, euler0, force=None, mass=None, v0=None, *, vz: str = "full"):
+def trajectory(t, inertia, torque, omega0, euler0, force=None, mass=None, v0=None, *, vz: str = "full",
+               with_path: bool = False):
     """One case at many times, compiled: ``(omega (N, 3), euler312 (N, 3), velocity (N, 3) or None)``, or
     None where any time is not covered (the caller then takes the numpy path for the whole trajectory).
 
     The same values as ``thrusting.angles_and_velocity`` (``fresnel="exact"``) and ``spinup.zero_order``
-    to round-off (tests/analytic/test_thrusting_nb.py); the inputs are validated by the caller."""
+    to round-off (tests/analytic/test_thrusting_nb.py); the inputs are validated by the caller.
+    ``with_path``: also the evaluation taken (``(result, path)``; path as :func:`_trajectory`'s, for tests)."""
     tt = kernel_array(np.asarray(t, dtype=float).reshape(-1))
     has_v = force is not None
     vec = [kernel_array(np.asarray(a, dtype=float).reshape(3)) for a in (
         inertia, torque, omega0, euler0, np.zeros(3) if v0 is None else v0, np.zeros(3) if force is None else force)]
     out = np.full((tt.shape[0], 9), np.nan)
     status = np.ones(tt.shape[0], dtype=np.int8)
+    path = np.zeros(1, dtype=np.int8)
     with _LOCK:
-        _trajectory(tt, *vec, float(mass) if has_v else 1.0, has_v, vz == "full", _tables(), out, status)
-    if np.any(status != 0):
-        return None
-    return out[:, 0:3], out[:, 3:6], (out[:, 6:9] if has_v else None)
+        _trajectory(tt, *vec, float(mass) if has_v else 1.0, has_v, vz == "full", _tables(), out, status, path)
+    r = None if np.any(status != 0) else (out[:, 0:3], out[:, 3:6], (out[:, 6:9] if has_v else None))
+    return (r, int(path[0])) if with_path else r
 
 
 @_jit
