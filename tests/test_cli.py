@@ -133,7 +133,7 @@ def test_compare_uses_the_case_method_and_flags_identical_sides(capsys):
     cap = capsys.readouterr()
     assert "zero-order (tsiotras1996.zero_order+beck1994) against numerical" in cap.out
     assert cap.err == ""
-    assert main(["compare", "galileo-spinup", "--method", "numerical"]) == 0
+    assert main(["compare", "romano-theorem4", "--method", "numerical"]) == 0  # (7 revolutions: 0.1 s a side)
     assert "both sides are numerical, so the differences are zero by construction" in capsys.readouterr().err
 
 

@@ -63,15 +63,19 @@ def _cli_lines(path: Path) -> list[str]:
     return lines
 
 
-@pytest.mark.parametrize("path", [ROOT / "README.md", DOCS / "index.md"], ids=lambda p: p.name)
-def test_quick_start_cli_lines(path: Path, tmp_path, monkeypatch) -> None:
-    """Each ``rigidspin ...`` line of the quick start, in order, in one folder (later lines use earlier files)."""
+def test_quick_start_cli_lines(tmp_path, monkeypatch) -> None:
+    """Each ``rigidspin ...`` line of the README's quick start, in order, in one folder (later lines use earlier
+    files), then those of docs/index.md's that the README has not run (the same command, but for the path of the
+    program, is run once: 12 of its 12 lines but one)."""
     import matplotlib
 
     matplotlib.use("Agg")
     monkeypatch.chdir(tmp_path)
-    lines = _cli_lines(path)
-    assert any(" solve " in f" {ln} " for ln in lines)
+    readme, index = _cli_lines(ROOT / "README.md"), _cli_lines(DOCS / "index.md")
+    assert any(" solve " in f" {ln} " for ln in readme) and any(" solve " in f" {ln} " for ln in index)
+    seen = {tuple(shlex.split(ln)[1:]) for ln in readme}
+    lines = readme + [ln for ln in index if tuple(shlex.split(ln)[1:]) not in seen]
+    assert len(lines) > len(readme)  # (index.md's compare without --plot)
     for line in lines:
         argv = shlex.split(line)[1:]
         target = None
