@@ -553,13 +553,57 @@ def test_trajectory_series_horizon_compiled():
     assert nb.trajectory(t, I1, M1, w1, np.zeros(3)) is None
 
 
+def _series_twin(t, I, M, w0, e0, f, m, v0, step_phase=None):
+    """The numpy path's step series (thrusting._taylor_arr) at every time ``t``: angles (N, 2) and velocity (N, 3)
+    (``step_phase``: its steps' phase, rad, for an independent set of steps)."""
+    P, _bad, _msgs = thrusting._params_arr(I, M, w0)
+    keep = thrusting._TAYLOR_STEP_PHASE
+    thrusting._TAYLOR_STEP_PHASE = keep if step_phase is None else step_phase
+    try:
+        ph, vv, zz = thrusting._taylor_arr(t[None], P, w0, e0, np.asarray(f)[None], np.array([m]), v0[None],
+                                           np.ones((1, t.size), bool))
+    finally:
+        thrusting._TAYLOR_STEP_PHASE = keep
+    return np.c_[ph[0].real, ph[0].imag], np.c_[vv[0].real, vv[0].imag, zz[0]]
+
+
+def _check_dense(k, t, I, M, w0, e0, f, m, v0, vz="full"):
+    """One case with at least as many times as series steps: the kernel takes its dense path (2) unless the
+    numpy path's own series applies (1) or the Fresnel form does not cover the last time (0: then left as it was,
+    and None); with path 2 it is checked against the numpy path's series (the same steps, composed as affine
+    maps: measured within 0.95 eps x steps of the angles' and the velocity's scales, held to 4x) and the Fresnel
+    form, the numpy reference, which differs by its own round-off of the model's phase (measured up to 30 eps x
+    phase x the angles' scale, 7.6 in the velocity's, max(|f| T / m, |v|), over 2,400 fuzzed cases; held to 64).
+    Returns the path."""
+    eps = np.finfo(float).eps
+    P, _bad, _msgs = thrusting._params_arr(I, M, w0)
+    lam, tau0, mu, kap = (float(v[0, 0]) for v in (P.lam, P.tau0, P.mu, P.kappa))
+    T = float(t[-1])
+    steps = int(thrusting._taylor_steps(T, lam, tau0, mu, kap))
+    r, path = nb.trajectory(t, I, M, w0, e0, f, m, v0, vz=vz, with_path=True)
+    if r is None or path == 0:  # (not covered: the numpy path's, as before)
+        return 0
+    if bool(thrusting._taylor_mask(np.array([[T]]), P)[0, 0]):
+        assert path == 1, k
+        return path
+    assert path == 2, k
+    sa, sv = _series_twin(t, I, M, w0, e0, f, m, v0)
+    assert np.abs(r[1][:, :2] - sa).max() <= 4.0 * eps * steps * np.abs(sa).max() + 1e-300, k
+    if vz == "full":
+        assert np.abs(r[2] - sv).max() <= 4.0 * eps * steps * np.abs(sv).max(), k
+    b_ang, b_v = thrusting.angles_and_velocity(t, I, M, w0, e0, f, m, v0, vz=vz, engine="numpy")
+    phase = max(abs(mu), abs(kap)) * (0.5 * tau0 * tau0 + float(thrusting._int_abs_tau(tau0, tau0 + T / lam)))
+    assert np.abs(r[1] - b_ang).max() <= 64.0 * eps * phase * np.abs(b_ang[:, :2]).max() + 1e-15, k
+    vscale = max(np.linalg.norm(f) * T / m, np.abs(b_v).max())
+    assert np.abs(r[2] - b_v).max() <= 64.0 * eps * phase * vscale + VEL_ULPS * eps * np.abs(b_v).max(), k
+    return path
+
+
 def test_dense_trajectory_with_a_velocity_takes_the_step_series():
     """With a force and at least as many output times as the step series has steps, the kernel takes the series
     for the whole trajectory (path 2; about half the cost of the Fresnel form's velocity integrals a time), where
-    the numpy path keeps the Fresnel form: the two agree to the round-off of the model's phase (measured up to
-    1.7 eps x phase x the angles' scale over these cases, 1.5e-13 rad; held to 4x), the velocity to that of
-    |f| T / m (measured within 0.2 of its tolerance). Fewer times, or no force, keep the Fresnel form (path 0)."""
-    eps = np.finfo(float).eps
+    the numpy path keeps the Fresnel form (_check_dense: against both). Fewer times, or no force, keep the
+    Fresnel form (path 0)."""
     rng = np.random.default_rng(20261224)
     T, I, M, w0, f, m, e0, v0 = _sweep(rng, 40)
     dense = 0
@@ -570,23 +614,51 @@ def test_dense_trajectory_with_a_velocity_takes_the_step_series():
         series = bool(thrusting._taylor_mask(np.array([[T[k]]]), P)[0, 0])
         t = np.linspace(0.0, T[k], steps + 1 + 7 * k)
         vz = "full" if k % 2 == 0 else "eq85"
-        r, path = nb.trajectory(t, I[k], M[k], w0[k], e0[k], f[k], m[k], v0[k], vz=vz, with_path=True)
-        if r is None:  # its constants at tau0 need chirp's growing quadrature: the numpy path's
-            continue
-        assert path == (1 if series else 2), k
-        dense += path == 2
-        b_ang, b_v = thrusting.angles_and_velocity(t, I[k], M[k], w0[k], e0[k], f[k], m[k], v0[k], vz=vz,
-                                                   engine="numpy")
-        phase = max(abs(mu), abs(kap)) * (0.5 * tau0 * tau0 + float(thrusting._int_abs_tau(tau0, tau0 + T[k] / lam)))
-        assert np.abs(r[1] - b_ang).max() <= 4.0 * eps * phase * np.abs(b_ang[:, :2]).max() + 1e-15, k
-        vtol = 4.0 * eps * phase * np.linalg.norm(f[k]) * T[k] / m[k] + VEL_ULPS * eps * np.abs(b_v).max()
-        assert np.abs(r[2] - b_v).max() <= vtol, k
-        # fewer times than steps, or no force: the Fresnel form (unless the numpy path's own series)
+        dense += _check_dense(k, t, I[k], M[k], w0[k], e0[k], f[k], m[k], v0[k], vz) == 2
         few = np.linspace(0.0, T[k], max(steps // 2, 2))
         assert nb.trajectory(few, I[k], M[k], w0[k], e0[k], f[k], m[k], v0[k], vz=vz, with_path=True)[1] == \
             (1 if series else 0), k
         assert nb.trajectory(t, I[k], M[k], w0[k], e0[k], with_path=True)[1] == (1 if series else 0), k
     assert dense >= 15
+    # an independent set of steps (a quarter of the phase each) agrees with the kernel's as closely
+    k = 4
+    t = np.linspace(0.0, T[k], 2000)
+    sa, _sv = _series_twin(t, I[k], M[k], w0[k], e0[k], f[k], m[k], v0[k], step_phase=0.5)
+    r = nb.trajectory(t, I[k], M[k], w0[k], e0[k], f[k], m[k], v0[k])
+    assert np.abs(r[1][:, :2] - sa).max() <= 1e-13
+
+
+@pytest.mark.slow  # make test keeps test_dense_trajectory_with_a_velocity_takes_the_step_series
+@pytest.mark.parametrize("seed", [5, 7, 12])
+def test_dense_trajectory_fuzz(seed):
+    """_check_dense over the whole range: inertias over 4 decades (near-axisymmetric ones among them), major- and
+    minor-axis spin up and down, axial torques over 6 decades and transverse ones up to as large, horizons of
+    1e-3..10 times |lambda omega_z0|, 1-4 times as many output times as steps; the kernel never answers a case
+    the numpy path refuses (its coverage check of the last time)."""
+    rng = np.random.default_rng(seed)
+    dense = 0
+    for k in range(800):
+        kind = rng.integers(0, 3)
+        I12 = 10 ** rng.uniform(0, 4, 2)
+        if rng.random() < 0.2:
+            I12[1] = I12[0] * (1 + 10 ** rng.uniform(-8, -2))
+        I3 = I12.min() * rng.uniform(0.3, 0.95) if kind == 2 else I12.max() * (1 + 10 ** rng.uniform(-3, 0.3))
+        I = np.r_[I12, I3]
+        Mz = 10 ** rng.uniform(-4, 2) * I3 * 1e-3 * rng.choice([-1, 1])
+        M = np.r_[rng.normal(0, 1, 2) * abs(Mz) * 10 ** rng.uniform(-3, 0), Mz]
+        w0 = np.r_[rng.normal(0, 0.02, 2), rng.uniform(0.05, 3.0) * rng.choice([-1, 1])]
+        T = abs(I3 / Mz) * 10 ** rng.uniform(-3, 1) * abs(w0[2]) * rng.uniform(0.1, 2)
+        f, m = rng.normal(0, 10, 3), 10 ** rng.uniform(1, 4)
+        e0, v0 = np.r_[rng.normal(0, 0.01, 2), rng.uniform(-3, 3)], rng.normal(0, 1, 3)
+        P, bad, _msgs = thrusting._params_arr(I, M, w0)
+        if bad[0]:
+            continue
+        steps = thrusting._taylor_steps(T, P.lam[0, 0], P.tau0[0, 0], P.mu[0, 0], P.kappa[0, 0])
+        if steps > 20000:
+            continue
+        t = np.linspace(0.0, T, int(steps * rng.uniform(1, 4)) + 1)
+        dense += _check_dense(k, t, I, M, w0, e0, f, m, v0, "full" if k % 2 else "eq85") == 2
+    assert dense >= 40
 
 
 def test_compiled_error_estimates_equal_numpy():

@@ -1271,8 +1271,13 @@ def _trajectory(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out, status, pa
     # round-off of its phase (eps times the phase, in rad, of the angles' scale; the tests measure it), as the
     # series and the Fresnel form do where the numpy path itself switches (its test of continuity). The numpy
     # path keeps the Fresnel form there: it is the reference, and its series would cost more (thrusting._taylor_mask).
+    # It covers the cases the Fresnel form covers, no more: the last time by _point (the first, tau0, by _start
+    # above; the chirp quadratures' cost grows with |tau|, largest at one of the two), else the Fresnel loop below
+    # leaves the times it does not cover to the numpy path, as before (which may refuse them, naming the cost).
     steps = _series_steps(t_end, c[_P_LAM], c[_P_TAU0], c[_P_MU], c[_P_KAP])
     dense = has_v and steps <= n and steps <= _SERIES_MAX_STEPS
+    if dense and not series:
+        dense = _point(t_end, e0, v0, fb, m, has_v, vz_full, tab, c, np.empty(9))
     if series or dense:
         path[0] = 1 if series else 2
         X, h = _series_states(t_end, w0, e0, v0, fb, m, has_v, c)
