@@ -66,7 +66,7 @@ def _cli_lines(path: Path) -> list[str]:
 def test_quick_start_cli_lines(tmp_path, monkeypatch) -> None:
     """Each ``rigidspin ...`` line of the README's quick start, in order, in one folder (later lines use earlier
     files), then those of docs/index.md's that the README has not run (the same command, but for the path of the
-    program, is run once: 12 of its 12 lines but one)."""
+    program, is run once: 11 of its 12 lines)."""
     import matplotlib
 
     matplotlib.use("Agg")

@@ -568,12 +568,13 @@ def _series_twin(t, I, M, w0, e0, f, m, v0, step_phase=None):
 
 
 def _check_dense(k, t, I, M, w0, e0, f, m, v0, vz="full"):
-    """One case with at least as many times as series steps: the kernel takes its dense path (2) unless the
-    numpy path's own series applies (1) or the Fresnel form does not cover the last time (0: then left as it was,
-    and None); with path 2 it is checked against the numpy path's series (the same steps, composed as affine
-    maps: measured within 0.95 eps x steps of the angles' and the velocity's scales, held to 4x) and the Fresnel
-    form, the numpy reference, which differs by its own round-off of the model's phase (measured up to 30 eps x
-    phase x the angles' scale, 7.6 in the velocity's, max(|f| T / m, |v|), over 2,400 fuzzed cases; held to 64).
+    """One case with at least as many times as series steps times threads: the kernel takes its dense path (2)
+    unless the numpy path's own series applies (1) or the Fresnel form does not cover every time (0: then left as
+    it was, and None; test_dense_series_declines_what_the_fresnel_form_does_not_cover). With path 2 it is checked
+    against the numpy path's series (the same steps, composed as affine maps: measured within 0.95 eps x steps of
+    the angles' and the velocity's scales, held to 4x) and the Fresnel form, the numpy reference, which differs by
+    its own round-off of the model's phase (measured up to 30 eps x phase x the angles' scale, 7.6 in the
+    velocity's, max(|f| T / m, |v|), over 2,400 fuzzed cases; held to 64).
     Returns the path."""
     eps = np.finfo(float).eps
     P, _bad, _msgs = thrusting._params_arr(I, M, w0)
@@ -600,10 +601,10 @@ def _check_dense(k, t, I, M, w0, e0, f, m, v0, vz="full"):
 
 
 def test_dense_trajectory_with_a_velocity_takes_the_step_series():
-    """With a force and at least as many output times as the step series has steps, the kernel takes the series
-    for the whole trajectory (path 2; about half the cost of the Fresnel form's velocity integrals a time), where
-    the numpy path keeps the Fresnel form (_check_dense: against both). Fewer times, or no force, keep the
-    Fresnel form (path 0)."""
+    """With a force and at least as many output times as the step series has steps times numba's threads, the
+    kernel takes the series for the whole trajectory (path 2; about half the cost of the Fresnel form's velocity
+    integrals a time), where the numpy path keeps the Fresnel form (_check_dense: against both). Fewer times, or
+    no force, keep the Fresnel form (path 0)."""
     rng = np.random.default_rng(20261224)
     T, I, M, w0, f, m, e0, v0 = _sweep(rng, 40)
     dense = 0
@@ -612,7 +613,7 @@ def test_dense_trajectory_with_a_velocity_takes_the_step_series():
         lam, tau0, mu, kap = (float(v[0, 0]) for v in (P.lam, P.tau0, P.mu, P.kappa))
         steps = int(thrusting._taylor_steps(T[k], lam, tau0, mu, kap))
         series = bool(thrusting._taylor_mask(np.array([[T[k]]]), P)[0, 0])
-        t = np.linspace(0.0, T[k], steps + 1 + 7 * k)
+        t = np.linspace(0.0, T[k], steps * nb._threads() + 1 + 7 * k)
         vz = "full" if k % 2 == 0 else "eq85"
         dense += _check_dense(k, t, I[k], M[k], w0[k], e0[k], f[k], m[k], v0[k], vz) == 2
         few = np.linspace(0.0, T[k], max(steps // 2, 2))
@@ -656,9 +657,97 @@ def test_dense_trajectory_fuzz(seed):
         steps = thrusting._taylor_steps(T, P.lam[0, 0], P.tau0[0, 0], P.mu[0, 0], P.kappa[0, 0])
         if steps > 20000:
             continue
-        t = np.linspace(0.0, T, int(steps * rng.uniform(1, 4)) + 1)
+        t = np.linspace(0.0, T, int(steps * nb._threads() * rng.uniform(1, 4)) + 1)
         dense += _check_dense(k, t, I, M, w0, e0, f, m, v0, "full" if k % 2 else "eq85") == 2
     assert dense >= 40
+
+
+@numba.njit(cache=True)
+def _covers_map(fun_id, x, a, b, c):
+    """The branch tests alone (nb._j0_covers, nb._n_branch, nb._ct_branch) at each point, as _map2's ids 0-2."""
+    out = np.empty(x.size, dtype=np.bool_)
+    for i in range(x.size):
+        if fun_id == 0:
+            out[i] = nb._j0_covers(x[i], a[i], b[i])
+        elif fun_id == 1:
+            out[i] = nb._n_branch(0.5 * x[i] * x[i], a[i], b[i]) != 0
+        else:
+            out[i] = nb._ct_branch(x[i], c[i], a[i], b[i])[0] != 0
+    return out
+
+
+@numba.njit(cache=True)
+def _point_map(ts, e0, v0, fb, m, has_v, vz_full, tab, c):
+    """nb._point at each time: (covered and finite, nb._point_covers, every output finite)."""
+    ok = np.empty(ts.size, dtype=np.bool_)
+    cov = np.empty(ts.size, dtype=np.bool_)
+    fin = np.empty(ts.size, dtype=np.bool_)
+    out = np.empty(9)
+    for i in range(ts.size):
+        out[:] = 0.0
+        ok[i] = nb._point(ts[i], e0, v0, fb, m, has_v, vz_full, tab, c, out)
+        cov[i] = nb._point_covers(ts[i], has_v, vz_full, c)
+        fin[i] = np.all(np.isfinite(out))
+    return ok, cov, fin
+
+
+def test_coverage_tests_are_the_evaluations_own():
+    """The dense series decides coverage without evaluating: nb._point_covers (and the branch tests it uses) says
+    covered exactly where nb._point (and _j0, _n_integral, _chirp_int_j0) is (or returns a non-finite result),
+    over random arguments whose beta spans the growing-quadrature bands (1024 < beta < 8 / min(|p|, |p - 1|),
+    beta mp < 8 with mp < 1/4), and over every time of swept cases and of cases that cross those bands."""
+    rng = np.random.default_rng(31)
+    N = 4000
+    x = 10.0 ** rng.uniform(-2.0, 1.5, N) * rng.choice([-1, 1], N)
+    b = 10.0 ** rng.uniform(0.0, 2.5, N) * rng.choice([-1, 1], N)
+    near = rng.random(N) < 0.5  # a/b near 0 or 1, where the growing quadrature begins
+    a = b * np.where(near, rng.choice([0.0, 1.0], N) + 10.0 ** rng.uniform(-5.0, -1.0, N) * rng.choice([-1, 1], N),
+                     rng.uniform(-10.0, 10.0, N))
+    lam = a - b  # matched (Eq. 84's lam = a - b), the chirp integral's covered case
+    for fun_id in (0, 1, 2):
+        _v, ok = _run(fun_id, x, a, b, lam)
+        cov = _covers_map(fun_id, x, a, b, lam)
+        assert np.array_equal(ok, cov), fun_id
+        assert 0.05 < ok.mean() < 0.999, fun_id  # both outcomes occur
+    rng = np.random.default_rng(20261224)
+    T, I, M, w0, f, m, e0, v0 = _sweep(rng, 12)
+    cases = [(T[k], I[k], M[k], w0[k], f[k], m[k], e0[k], v0[k]) for k in range(12)]
+    # crossing the bands (fixed cases a review found: the first and last times covered, the middle ones not)
+    for wz, T1 in ((3.0, 300.0), (2.0, 299.25)):
+        cases.append((T1, np.array([1.0, 1.0, 1.995]), np.array([0.001, -0.002, 0.01]), np.array([0.001, 0.0, wz]),
+                      np.array([0.3, -0.2, 1.0]), 10.0, np.array([0.001, -0.002, 0.3]), np.zeros(3)))
+    missed = 0
+    for k, (T1, I1, M1, w1, f1, m1, e1, v1) in enumerate(cases):
+        c = np.empty(nb._N_CONST)
+        assert nb._params_nb(I1, M1, w1, c)
+        for has_v, vz_full in ((False, True), (True, False), (True, True)):
+            c2 = c.copy()
+            if not nb._start(w1, e1, f1, m1, has_v, vz_full, nb._tables(), c2):
+                continue
+            ok, cov, fin = _point_map(np.linspace(0.0, T1, 3001), e1, v1, f1, m1, has_v, vz_full, nb._tables(), c2)
+            assert np.all(ok <= cov) and np.all(cov & ~ok <= ~fin), k  # covered where evaluated; else not finite
+            missed += int((~cov).sum())
+    assert missed > 0  # the band cases: times the Fresnel form does not cover
+
+
+def test_dense_series_declines_what_the_fresnel_form_does_not_cover():
+    """Cases whose first and last times the Fresnel form covers but not some in between (found by a review): the
+    dense series declines them (path 0, the numpy path's), so both engines give one outcome: here the numpy path's
+    refusal of a quadrature that would grow past its bound (20,000 times), and its value (3,000 times)."""
+    I, M = np.array([1.0, 1.0, 1.995]), np.array([0.001, -0.002, 0.01])
+    e0, f, m, v0 = np.array([0.001, -0.002, 0.3]), np.array([0.3, -0.2, 1.0]), 10.0, np.zeros(3)
+    w0 = np.array([0.001, 0.0, 3.0])
+    t = np.linspace(0.0, 300.0, 20000)
+    assert nb.trajectory(t, I, M, w0, e0, f, m, v0, vz="eq85", with_path=True) == (None, 0)
+    for engine in ("numba", "numpy"):
+        with pytest.raises(ValueError, match="would need"):
+            thrusting.angles_and_velocity(t, I, M, w0, e0, f, m, v0, vz="eq85", engine=engine)
+    w0 = np.array([0.001, 0.0, 2.0])
+    t = np.linspace(0.0, 299.25, 3000)
+    assert nb.trajectory(t, I, M, w0, e0, f, m, v0, vz="eq85", with_path=True) == (None, 0)
+    a = thrusting.angles_and_velocity(t, I, M, w0, e0, f, m, v0, vz="eq85", engine="numba")
+    b = thrusting.angles_and_velocity(t, I, M, w0, e0, f, m, v0, vz="eq85", engine="numpy")
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
 
 
 def test_compiled_error_estimates_equal_numpy():
@@ -692,7 +781,8 @@ def test_estimates_on_the_output_grid():
     """Where the output times are a uniform grid from 0 with n..2n points (n: the estimates' own grid), both
     engines integrate on them (the compiled one from the model the caller already has: the same values as
     evaluating it again, to round-off: the model with a force and this many times comes from the step series,
-    the estimates' own evaluation, without one, from the Fresnel form); the estimates equal the numpy path's to
+    the estimates' own evaluation, without one, from the Fresnel form; measured 1.2e-13 of the estimate, held to
+    1e-12); the estimates equal the numpy path's to
     round-off, and those on the estimates' own grid (3 points per radian of nutation, linearly interpolated to
     the output times: measured within 4.4e-3 of the largest, here held to 1e-2) where they differ by that
     interpolation; a non-uniform set of times keeps the own grid."""

@@ -516,42 +516,66 @@ def _j0_gl(X, a, b, n, tab):
 
 
 @_jit
-def _j0_direct(X, a, b, x, tab):
-    """``chirp._j0_canonical`` without the swap branch (b >= 0): (value, ok)."""
+def _j0_direct_branch(X, a, b):
+    """Branch of :func:`_j0_direct` (b >= 0): (1 steepest descent / 2 Gauss-Legendre / 0 none, its points)."""
     beta = b * X
     p = a / b if b > 0 else 0.0
     margin = beta * min(abs(p), abs(p - 1.0))
     if beta > 16.0 and margin >= 8.0:
-        # J_0 = (1/(i b)) [e^{i X a} Q(b X, a/b) - E(a/b)]  (chirp._j0_canonical, Eq. 40 with n = 0)
-        Q = _q_sd(beta, p, tab)
-        return (complex(math.cos(X * a), math.sin(X * a)) * Q - _e_p(p)) / complex(0.0, b), True
+        return 1, 0
     if beta <= 1024.0:
         if beta <= 8.0:
-            n = 16
-        elif beta <= 16.0:
-            n = 24
-        else:
-            n = int(8 * math.ceil((0.4 * beta + 24.0) / 8.0))
+            return 2, 16
+        if beta <= 16.0:
+            return 2, 24
+        return 2, int(8 * math.ceil((0.4 * beta + 24.0) / 8.0))
+    return 0, 0
+
+
+@_jit
+def _j0_direct(X, a, b, x, tab):
+    """``chirp._j0_canonical`` without the swap branch (b >= 0): (value, ok)."""
+    br, n = _j0_direct_branch(X, a, b)
+    if br == 1:
+        # J_0 = (1/(i b)) [e^{i X a} Q(b X, a/b) - E(a/b)]  (chirp._j0_canonical, Eq. 40 with n = 0)
+        p = a / b
+        Q = _q_sd(b * X, p, tab)
+        return (complex(math.cos(X * a), math.sin(X * a)) * Q - _e_p(p)) / complex(0.0, b), True
+    if br == 2:
         return _j0_gl(X, a, b, n, tab), True
     return 0j, False
 
 
 @_jit
-def _j0(x, a, b, tab):
-    """``chirp.j0_array`` at one point: (J_0(x; a, b), ok)."""
+def _j0_args(x, a, b):
+    """:func:`_j0`'s arguments after Eq. 39's conjugation: (X, a, b, conjugated?, by parts?)."""
     X = 0.5 * x * x
     neg = b < 0
     if neg:
         a, b = -a, -b  # Eq. 39: J_0(x; a, b) = conj(J_0(x; -a, -b))
     beta = b * X
     p = a / b if b > 0 else 0.0
-    if beta > 16.0 and p > 0 and p < 1:
+    return X, a, b, neg, beta > 16.0 and p > 0 and p < 1
+
+
+@_jit
+def _j0(x, a, b, tab):
+    """``chirp.j0_array`` at one point: (J_0(x; a, b), ok)."""
+    X, a, b, neg, swap = _j0_args(x, a, b)
+    if swap:
         # by parts: J_0(x; a, b) = I_0(x; -a) I_0(x; b) - conj(J_0(x; b, a))  (chirp._j0_canonical)
         inner, ok = _j0_direct(X, b, a, x, tab)
         out = (x * _fn(-a * X, 0, tab)) * (x * _fn(b * X, 0, tab)) - inner.conjugate()
     else:
         out, ok = _j0_direct(X, a, b, x, tab)
     return (out.conjugate() if neg else out), ok
+
+
+@_jit
+def _j0_covers(x, a, b):
+    """Whether :func:`_j0` covers (x; a, b): its own branch tests, nothing evaluated."""
+    X, a, b, _neg, swap = _j0_args(x, a, b)
+    return (_j0_direct_branch(X, b, a) if swap else _j0_direct_branch(X, a, b))[0] != 0
 
 
 @_jit
@@ -565,7 +589,7 @@ def _n_integral_pair(x, mu, rho, kappa, tab):
     """``_n_integral`` at (x; mu, rho) and (x; kappa, -rho): (N1, N2, ok). Where both take the closed form,
     ``F_0(-rho X) = conj F_0(rho X)`` (exactly: ``_fn`` conjugates for a negative argument) is not formed again."""
     X = 0.5 * x * x
-    if abs(mu) * X >= 1.0 and abs(kappa) * X >= 1.0:
+    if _n_branch(X, mu, rho) == 1 and _n_branch(X, kappa, -rho) == 1:
         fr = _fn(rho * X, 0, tab)
         return _n_closed(x, X, mu, rho, fr, tab), _n_closed(x, X, kappa, -rho, fr.conjugate(), tab), True
     n1, o1 = _n_integral(x, mu, rho, tab)
@@ -574,12 +598,21 @@ def _n_integral_pair(x, mu, rho, kappa, tab):
 
 
 @_jit
+def _n_branch(X, a, b):
+    """Branch of :func:`_n_integral`: 1 the closed form, 2 the 32-point rule, 0 none."""
+    if abs(a) * X >= 1.0:
+        return 1
+    return 2 if abs(b) * X <= 16.0 else 0
+
+
+@_jit
 def _n_integral(x, a, b, tab):
     """``chirp.n_integral_array`` at one point: (N(x; a, b), ok)."""
     X = 0.5 * x * x
-    if abs(a) * X >= 1.0:
+    br = _n_branch(X, a, b)
+    if br == 1:
         return _n_closed(x, X, a, b, _fn(b * X, 0, tab), tab), True
-    if abs(b) * X <= 16.0:
+    if br == 2:
         acc = 0j
         x3 = x * x * x
         for i in range(32):
@@ -1199,6 +1232,28 @@ def _point(t, e0, v0, fb, m, has_v, vz_full, tab, c, out):
 
 
 @_jit
+def _point_covers(t, has_v, vz_full, c):
+    """Whether :func:`_point` covers the time t of a case (constants ``c``) as far as its integrals go: the
+    branch tests of the same functions it calls, with the same arguments, nothing evaluated (tens of ns).
+    (_point may still decline a time whose result is not finite.)"""
+    lam, rho, mu, kappa = c[_P_LAM], c[_P_RHO], c[_P_MU], c[_P_KAP]
+    tau = c[_P_TAU0] + t / lam  # Eq. 4, as _point forms it
+    if not (_j0_covers(tau, mu, rho) and _j0_covers(tau, kappa, -rho)):
+        return False
+    if not has_v:
+        return True
+    X = 0.5 * tau * tau
+    if _n_branch(X, mu, rho) == 0 or _n_branch(X, kappa, -rho) == 0:  # _n_integral_pair
+        return False
+    if not vz_full:
+        return True
+    if not (_j0_covers(tau, -lam, -mu) and _j0_covers(tau, -lam, -kappa)):
+        return False
+    # _chirp_int_j0_pair(tau, lam, mu, rho, kappa, -rho): ok where both branches exist
+    return _ct_branch(tau, lam, mu, rho)[0] != 0 and _ct_branch(tau, lam, kappa, -rho)[0] != 0
+
+
+@_jit
 def _case(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out):
     """One case into ``out`` (omega 0:3, euler312 3:6, velocity 6:9); returns False if not covered."""
     if not (_inputs_ok(I, M, w0, e0, v0, fb, m, has_v) and t >= 0 and math.isfinite(t)):
@@ -1235,12 +1290,13 @@ def _batch_serial(tf, I, M, w0, e0, v0, fb, ms, has_v, vz_full, tab, out, status
 
 
 @_jit_par
-def _trajectory(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out, status, path):
-    """One case at the times ``t`` (N,): its constants once (:func:`_params_nb`, :func:`_start`), then
-    every time by :func:`_point` on numba's threads (each time computed alone: no reduction across times).
+def _trajectory(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, threads, tab, out, status, path):
+    """One case at the times ``t`` (N,): its constants once (:func:`_params_nb`, :func:`_start`), then every
+    time by :func:`_point` (the Fresnel form) or, below, by the step series (:func:`_series_states`,
+    :func:`_series_point`), on numba's threads (each time computed alone: no reduction across times).
     ``status[i]`` 1 where the numpy path must compute time i; every entry 1 where the case itself is not
-    covered (bad input, a constant not covered, or a horizon the numpy path gives the step series: its
-    choice is made per case by the last time, ``thrusting._taylor_mask``). ``path[0]``: 0 the Fresnel form,
+    covered (bad input, a constant not covered, or a step series of the numpy path's (thrusting._taylor_mask,
+    decided per case by the last time) that would pass MAX_TAYLOR_STEPS). ``path[0]``: 0 the Fresnel form,
     1 the numpy path's step series, 2 the step series for dense output times with a velocity (below)."""
     path[0] = 0
     n = t.shape[0]
@@ -1256,9 +1312,10 @@ def _trajectory(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out, status, pa
         if math.isfinite(t[i]) and t[i] > t_end:
             t_end = t[i]
     series = _series_horizon(t_end, c[_P_LAM], c[_P_TAU0], c[_P_MU], c[_P_KAP])
+    steps = _series_steps(t_end, c[_P_LAM], c[_P_TAU0], c[_P_MU], c[_P_KAP])
     # the numpy path's step series (thrusting._taylor_mask, decided by the last time): every time by it where its
     # steps stay within MAX_TAYLOR_STEPS (else the numpy path, which mixes series and Fresnel times)
-    if series and not _series_steps(t_end, c[_P_LAM], c[_P_TAU0], c[_P_MU], c[_P_KAP]) <= _SERIES_MAX_STEPS:
+    if series and not steps <= _SERIES_MAX_STEPS:
         return
     # the constants at tau0 also on a series case: the numpy path evaluates the Fresnel form there too (at t = 0)
     # and refuses where its chirp quadrature would not be bounded, so the kernel covers the same cases
@@ -1266,18 +1323,21 @@ def _trajectory(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out, status, pa
         return
     # Dense output times with a velocity (derived here, a choice of evaluation only): the Fresnel form costs about
     # 2.5 us a time with the velocity's J_0-type integrals (Eqs. 54-57, 84), the step series about 1.2 us a step
-    # and a time (measured), so where its steps are no more than the times it is taken for the whole trajectory
-    # (the Galileo case at 1,000 times over 222 s: 178 steps). Both evaluate the same model: they agree to the
-    # round-off of its phase (eps times the phase, in rad, of the angles' scale; the tests measure it), as the
-    # series and the Fresnel form do where the numpy path itself switches (its test of continuity). The numpy
-    # path keeps the Fresnel form there: it is the reference, and its series would cost more (thrusting._taylor_mask).
-    # It covers the cases the Fresnel form covers, no more: the last time by _point (the first, tau0, by _start
-    # above; the chirp quadratures' cost grows with |tau|, largest at one of the two), else the Fresnel loop below
-    # leaves the times it does not cover to the numpy path, as before (which may refuse them, naming the cost).
-    steps = _series_steps(t_end, c[_P_LAM], c[_P_TAU0], c[_P_MU], c[_P_KAP])
-    dense = has_v and steps <= n and steps <= _SERIES_MAX_STEPS
-    if dense and not series:
-        dense = _point(t_end, e0, v0, fb, m, has_v, vz_full, tab, c, np.empty(9))
+    # (its states, one after another) and a time (in parallel), so where its steps times the threads are no more
+    # than the times it is taken for the whole trajectory (the Galileo case at 1,000 times over 222 s: 178 steps).
+    # Both evaluate the same model: they agree to the round-off of its phase (eps times the phase, in rad, of the
+    # angles' scale; the tests measure it), as the series and the Fresnel form do where the numpy path itself
+    # switches. The numpy path keeps the Fresnel form there: it is the reference, and its series would cost more
+    # (thrusting._taylor_mask). It covers only the cases the Fresnel form covers: every time by the branch tests of
+    # _point's integrals (_point_covers), else the Fresnel loop below leaves the times it does not cover to the
+    # numpy path, as before (which computes them by its growing quadratures or refuses, naming the cost).
+    dense = has_v and not series and steps * threads <= n and steps <= _SERIES_MAX_STEPS
+    if dense:
+        missed = 0
+        for i in _prange(n):
+            if math.isfinite(t[i]) and not _point_covers(t[i], has_v, vz_full, c):
+                missed += 1
+        dense = missed == 0
     if series or dense:
         path[0] = 1 if series else 2
         X, h = _series_states(t_end, w0, e0, v0, fb, m, has_v, c)
@@ -1288,6 +1348,11 @@ def _trajectory(t, I, M, w0, e0, v0, fb, m, has_v, vz_full, tab, out, status, pa
         status[i] = 0 if _point(t[i], e0, v0, fb, m, has_v, vz_full, tab, c, out[i]) else 1
 
 
+def _threads() -> int:
+    """numba's threads for the kernels (1 without numba)."""
+    return numba.get_num_threads() if numba is not None else 1
+
+
 def trajectory(t, inertia, torque, omega0, euler0, force=None, mass=None, v0=None, *, vz: str = "full",
                with_path: bool = False):
     """One case at many times, compiled: ``(omega (N, 3), euler312 (N, 3), velocity (N, 3) or None)``, or
@@ -1295,7 +1360,8 @@ def trajectory(t, inertia, torque, omega0, euler0, force=None, mass=None, v0=Non
 
     The same values as ``thrusting.angles_and_velocity`` (``fresnel="exact"``) and ``spinup.zero_order``
     to round-off (tests/analytic/test_thrusting_nb.py); the inputs are validated by the caller.
-    ``with_path``: also the evaluation taken (``(result, path)``; path as :func:`_trajectory`'s, for tests)."""
+    ``with_path``: also the evaluation taken (``(result, path)``; path as :func:`_trajectory`'s, 0 where the
+    result is None; for tests)."""
     tt = kernel_array(np.asarray(t, dtype=float).reshape(-1))
     has_v = force is not None
     vec = [kernel_array(np.asarray(a, dtype=float).reshape(3)) for a in (
@@ -1304,9 +1370,10 @@ def trajectory(t, inertia, torque, omega0, euler0, force=None, mass=None, v0=Non
     status = np.ones(tt.shape[0], dtype=np.int8)
     path = np.zeros(1, dtype=np.int8)
     with _LOCK:
-        _trajectory(tt, *vec, float(mass) if has_v else 1.0, has_v, vz == "full", _tables(), out, status, path)
+        _trajectory(tt, *vec, float(mass) if has_v else 1.0, has_v, vz == "full", _threads(), _tables(),
+                    out, status, path)
     r = None if np.any(status != 0) else (out[:, 0:3], out[:, 3:6], (out[:, 6:9] if has_v else None))
-    return (r, int(path[0])) if with_path else r
+    return (r, int(path[0]) if r is not None else 0) if with_path else r
 
 
 @_jit

@@ -337,7 +337,8 @@ def _taylor_mask(t, P: _PArr) -> NDArray:
     # Decided per case by its whole horizon, not per time: the Fresnel form's cancellation error is about
     # eps Phi_0 in the horizon's own scale (|f| T / m, rad), so at early times of a case whose horizon adds
     # more phase than Phi_0 it stays at round-off of that scale (and the series would cost steps for nothing:
-    # 2.6x on the Galileo case at 1,000 times).
+    # 2.6x on the Galileo case at 1,000 times, in numpy; the compiled kernel, whose series costs less than its
+    # velocity integrals, also sums it for dense output with a force: _thrusting_nb._trajectory).
     with np.errstate(invalid="ignore"):
         t_end = np.max(np.where(np.isfinite(t), t, 0.0), axis=-1, initial=0.0, keepdims=True)
     lam, tau0 = np.reshape(P.lam, (-1, 1)), np.reshape(P.tau0, (-1, 1))
