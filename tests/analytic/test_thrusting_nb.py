@@ -716,7 +716,9 @@ def test_coverage_tests_are_the_evaluations_own():
     for wz, T1 in ((3.0, 300.0), (2.0, 299.25)):
         cases.append((T1, np.array([1.0, 1.0, 1.995]), np.array([0.001, -0.002, 0.01]), np.array([0.001, 0.0, wz]),
                       np.array([0.3, -0.2, 1.0]), 10.0, np.array([0.001, -0.002, 0.3]), np.zeros(3)))
-    missed = 0
+    # cases (a second review's) where only N (Eqs. 54-57, with Eq. 85) or only Eq. 84's chirp integrals miss times
+    cases += _ONE_MISSING
+    missed = {}
     for k, (T1, I1, M1, w1, f1, m1, e1, v1) in enumerate(cases):
         c = np.empty(nb._N_CONST)
         assert nb._params_nb(I1, M1, w1, c)
@@ -726,8 +728,28 @@ def test_coverage_tests_are_the_evaluations_own():
                 continue
             ok, cov, fin = _point_map(np.linspace(0.0, T1, 3001), e1, v1, f1, m1, has_v, vz_full, nb._tables(), c2)
             assert np.all(ok <= cov) and np.all(cov & ~ok <= ~fin), k  # covered where evaluated; else not finite
-            missed += int((~cov).sum())
-    assert missed > 0  # the band cases: times the Fresnel form does not cover
+            missed[k, has_v, vz_full] = int((~cov).sum())
+    assert missed[12, False, True] > 0 and missed[13, True, False] > 0  # the angles' J_0 (the band cases)
+    n_only, ct_only = len(cases) - 2, len(cases) - 1
+    assert missed[n_only, False, True] == 0 and missed[n_only, True, False] > 0  # N alone
+    assert missed[ct_only, True, False] == 0 and missed[ct_only, True, True] > 0  # the chirp integrals alone
+
+
+#: (T, I, M, omega0, force, mass, euler0, v0) of two minor-axis cases found by a second review: the Fresnel form
+#: misses some of their times only in N (Eqs. 54-57; the first, with Eq. 85's axial row) or only in Eq. 84's
+#: chirp integrals (the second, with the full axial row)
+_ONE_MISSING = [
+    (66.09729752088315, np.array([1.0, 1.0, 0.04322640533388341]),
+     np.array([1.0648249285664775e-05, 1.2685915973724696e-05, -0.00258567493429661]),
+     np.array([0.04097174198159329, -0.0015619909394609995, 2.1786403328345307]),
+     np.array([-3.493258524137298, -9.626780341280183, 7.793025574081794]), 675.8983018310163,
+     np.array([-0.016693166567607602, -0.008521966443916586, -2.08247657973162]), np.zeros(3)),
+    (107.58411633899037, np.array([1.0, 1.0, 0.1423053948959049]),
+     np.array([-4.2327444875909403e-07, -3.912274005054672e-05, -0.0025761622589976357]),
+     np.array([-0.008294199525305359, 0.004063886868486934, 1.6960284104069565]),
+     np.array([-3.6800863840902567, -12.251219643551588, 23.353336406293703]), 50.87917679890311,
+     np.array([0.0010791407910133266, -0.0018902682928090833, 2.8366475030937934]), np.zeros(3)),
+]
 
 
 def test_dense_series_declines_what_the_fresnel_form_does_not_cover():
@@ -748,6 +770,13 @@ def test_dense_series_declines_what_the_fresnel_form_does_not_cover():
     a = thrusting.angles_and_velocity(t, I, M, w0, e0, f, m, v0, vz="eq85", engine="numba")
     b = thrusting.angles_and_velocity(t, I, M, w0, e0, f, m, v0, vz="eq85", engine="numpy")
     assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+    # only N misses (Eq. 85's row), only the chirp integrals miss (Eq. 84's): declined too, at 1,000 times
+    for (T1, I1, M1, w1, f1, m1, e1, v1), vz in zip(_ONE_MISSING, ("eq85", "full"), strict=True):
+        t = np.linspace(0.0, T1, 1000)
+        P, _bad, _msgs = thrusting._params_arr(I1, M1, w1)
+        steps = thrusting._taylor_steps(T1, P.lam[0, 0], P.tau0[0, 0], P.mu[0, 0], P.kappa[0, 0])
+        assert steps * nb._threads() <= 1000  # a dense case by its counts
+        assert nb.trajectory(t, I1, M1, w1, e1, f1, m1, v1, vz=vz, with_path=True) == (None, 0), vz
 
 
 def test_compiled_error_estimates_equal_numpy():
