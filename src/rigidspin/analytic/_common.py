@@ -66,6 +66,17 @@ _pinned = threading.local()  # batch blocks: "auto" independent of the process's
 
 
 @contextlib.contextmanager
+def thread_setting(local: threading.local, value):
+    """Within the block, ``local.on`` is ``value`` in this thread, and what it was (None if unset) afterwards, also
+    after an exception: the flag of :func:`pinned_auto` and of ``registry.motion_only``."""
+    prev = getattr(local, "on", None)
+    local.on = value
+    try:
+        yield
+    finally:
+        local.on = prev
+
+
 def pinned_auto(engine: str = "numba"):
     """Within the block (a context manager, per thread), "auto" is ``engine`` ("numba" only where numba imports),
     whatever this process did before: the blocks of one solve_batch / disperse call run on the engine the caller
@@ -74,12 +85,7 @@ def pinned_auto(engine: str = "numba"):
     announced."""
     if engine not in ("numpy", "numba"):
         raise ValueError(f"engine must be 'numpy' or 'numba', got {engine!r}")
-    prev = getattr(_pinned, "on", None)
-    _pinned.on = engine
-    try:
-        yield
-    finally:
-        _pinned.on = prev
+    return thread_setting(_pinned, engine)
 
 
 def _numba_importable() -> bool:

@@ -8,7 +8,6 @@ onto their arguments, says when each applies, and packs a
 
 from __future__ import annotations
 
-import contextlib
 import threading
 
 import numpy as np
@@ -19,6 +18,7 @@ from ..solver import Solver
 from ..special.eft import MAX_PHASE, phase_error
 from ..trajectory import Trajectory
 from . import axisymmetric, spherical, spinup, thrusting, torque_free
+from ._common import thread_setting
 
 __all__ = ["SOLVERS"]
 
@@ -327,19 +327,13 @@ def _beck_frame(case: Case):
 _motion = threading.local()
 
 
-@contextlib.contextmanager
 def motion_only():
     """Within the block (per thread), Beck & Longuski's attitude and velocity error estimates are not computed (NaN):
     for a caller that takes the motion alone. An :class:`~rigidspin.ephemeris.Ephemeris` evaluates a case one date
     at a time and reports its whole solve's error figures; each date's estimates integrate the nutation over
     [0, t] (3 points per radian: 670 on Galileo's 222 s, 184,228 at 5,000 s), a cost that grows with the date
     and is thrown away."""
-    prev = getattr(_motion, "on", False)
-    _motion.on = True
-    try:
-        yield
-    finally:
-        _motion.on = prev
+    return thread_setting(_motion, True)
 
 
 def _beck_attitude_velocity(case: Case):
