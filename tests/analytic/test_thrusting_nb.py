@@ -567,6 +567,15 @@ def _series_twin(t, I, M, w0, e0, f, m, v0, step_phase=None):
     return np.c_[ph[0].real, ph[0].imag], np.c_[vv[0].real, vv[0].imag, zz[0]]
 
 
+def _series_counts(T, I, M, w0):
+    """One case's constants (lam, tau0, mu, kappa), the step series' steps over [0, T] and whether the numpy path
+    itself takes the series there (thrusting._taylor_steps, _taylor_mask)."""
+    P, _bad, _msgs = thrusting._params_arr(I, M, w0)
+    lam, tau0, mu, kap = (float(v[0, 0]) for v in (P.lam, P.tau0, P.mu, P.kappa))
+    steps = int(thrusting._taylor_steps(T, lam, tau0, mu, kap))
+    return (lam, tau0, mu, kap), steps, bool(thrusting._taylor_mask(np.array([[T]]), P)[0, 0])
+
+
 def _check_dense(k, t, I, M, w0, e0, f, m, v0, vz="full"):
     """One case with at least as many times as series steps times threads: the kernel takes its dense path (2)
     unless the numpy path's own series applies (1) or the Fresnel form does not cover every time (0: then left as
@@ -577,14 +586,12 @@ def _check_dense(k, t, I, M, w0, e0, f, m, v0, vz="full"):
     velocity's, max(|f| T / m, |v|), over 2,400 fuzzed cases; held to 64).
     Returns the path."""
     eps = np.finfo(float).eps
-    P, _bad, _msgs = thrusting._params_arr(I, M, w0)
-    lam, tau0, mu, kap = (float(v[0, 0]) for v in (P.lam, P.tau0, P.mu, P.kappa))
     T = float(t[-1])
-    steps = int(thrusting._taylor_steps(T, lam, tau0, mu, kap))
+    (lam, tau0, mu, kap), steps, series = _series_counts(T, I, M, w0)
     r, path = nb.trajectory(t, I, M, w0, e0, f, m, v0, vz=vz, with_path=True)
     if r is None or path == 0:  # (not covered: the numpy path's, as before)
         return 0
-    if bool(thrusting._taylor_mask(np.array([[T]]), P)[0, 0]):
+    if series:
         assert path == 1, k
         return path
     assert path == 2, k
@@ -609,10 +616,7 @@ def test_dense_trajectory_with_a_velocity_takes_the_step_series():
     T, I, M, w0, f, m, e0, v0 = _sweep(rng, 40)
     dense = 0
     for k in range(len(T)):
-        P, _bad, _msgs = thrusting._params_arr(I[k], M[k], w0[k])
-        lam, tau0, mu, kap = (float(v[0, 0]) for v in (P.lam, P.tau0, P.mu, P.kappa))
-        steps = int(thrusting._taylor_steps(T[k], lam, tau0, mu, kap))
-        series = bool(thrusting._taylor_mask(np.array([[T[k]]]), P)[0, 0])
+        _c, steps, series = _series_counts(T[k], I[k], M[k], w0[k])
         t = np.linspace(0.0, T[k], steps * nb._threads() + 1 + 7 * k)
         vz = "full" if k % 2 == 0 else "eq85"
         dense += _check_dense(k, t, I[k], M[k], w0[k], e0[k], f[k], m[k], v0[k], vz) == 2
@@ -634,8 +638,8 @@ def test_dense_trajectory_with_a_velocity_takes_the_step_series():
 def test_dense_trajectory_fuzz(seed):
     """_check_dense over the whole range: inertias over 4 decades (near-axisymmetric ones among them), major- and
     minor-axis spin up and down, axial torques over 6 decades and transverse ones up to as large, horizons of
-    1e-3..10 times |lambda omega_z0|, 1-4 times as many output times as steps; the kernel never answers a case
-    the numpy path refuses (its coverage check of the last time)."""
+    1e-3..10 times |lambda omega_z0|, 1-4 times as many output times as steps times threads; the kernel never
+    answers a case the numpy path refuses (its coverage check of every time, _point_covers)."""
     rng = np.random.default_rng(seed)
     dense = 0
     for k in range(800):
@@ -651,10 +655,9 @@ def test_dense_trajectory_fuzz(seed):
         T = abs(I3 / Mz) * 10 ** rng.uniform(-3, 1) * abs(w0[2]) * rng.uniform(0.1, 2)
         f, m = rng.normal(0, 10, 3), 10 ** rng.uniform(1, 4)
         e0, v0 = np.r_[rng.normal(0, 0.01, 2), rng.uniform(-3, 3)], rng.normal(0, 1, 3)
-        P, bad, _msgs = thrusting._params_arr(I, M, w0)
-        if bad[0]:
+        if thrusting._params_arr(I, M, w0)[1][0]:  # (a rule broken: intermediate-axis spin)
             continue
-        steps = thrusting._taylor_steps(T, P.lam[0, 0], P.tau0[0, 0], P.mu[0, 0], P.kappa[0, 0])
+        _c, steps, _series = _series_counts(T, I, M, w0)
         if steps > 20000:
             continue
         t = np.linspace(0.0, T, int(steps * nb._threads() * rng.uniform(1, 4)) + 1)
@@ -773,9 +776,7 @@ def test_dense_series_declines_what_the_fresnel_form_does_not_cover():
     # only N misses (Eq. 85's row), only the chirp integrals miss (Eq. 84's): declined too, at 1,000 times
     for (T1, I1, M1, w1, f1, m1, e1, v1), vz in zip(_ONE_MISSING, ("eq85", "full"), strict=True):
         t = np.linspace(0.0, T1, 1000)
-        P, _bad, _msgs = thrusting._params_arr(I1, M1, w1)
-        steps = thrusting._taylor_steps(T1, P.lam[0, 0], P.tau0[0, 0], P.mu[0, 0], P.kappa[0, 0])
-        assert steps * nb._threads() <= 1000  # a dense case by its counts
+        assert _series_counts(T1, I1, M1, w1)[1] * nb._threads() <= 1000  # a dense case by its counts
         assert nb.trajectory(t, I1, M1, w1, e1, f1, m1, v1, vz=vz, with_path=True) == (None, 0), vz
 
 
