@@ -91,23 +91,26 @@ def test_spinup_initial_attitude_frames():
 
 
 def test_zero_order_far_horizon_is_cheap_and_honest():
-    # One evaluation far out: the closed form stays finite and cheap; the attitude error
-    # estimate (a grid over the nutation) is not computed there and says so (null in JSON).
+    # One evaluation far out: the closed form stays finite and cheap; the error estimates past their grid come
+    # from Levin collocation (thrusting._levin_estimates), finite there: 1e6 s is far past the small-angle
+    # model's sense (omega_z 3,200 rad/s), and the attitude estimate says so (tens of rad).
     case = rigidspin.example("galileo-spinup").replace(t=[100.0, 1e6])
     tr = rigidspin.solve(case, "zero-order")
     assert np.all(np.isfinite(tr.omega)) and np.all(np.isfinite(tr.velocity))
-    assert np.isfinite(tr.error_bound["attitude"][0]) and np.isnan(tr.error_bound["attitude"][1])
-    assert any("not computed (null) beyond t = " in w for w in tr.warnings)
-    # the warning names where the estimates stop, also when no output time has one (it said "beyond t = 0 s"):
-    # the last time with an estimate, and the first without
+    assert np.isfinite(tr.error_bound["attitude"][0]) and tr.error_bound["attitude"][1] > 10.0
+    assert np.isfinite(tr.error_bound["velocity"][1])
+    assert not any("not computed (null)" in w for w in tr.warnings)
+    # where the collocation does not hold (a force, |phi| past the small-angle threshold) the estimates stop at
+    # the grid's limit, and the warning names it, also when no output time has one (it said "beyond t = 0 s")
     from rigidspin.analytic import thrusting
 
-    h = thrusting.estimate_horizon(case.inertia, case.torque_at_zero, case.omega0)
+    big = case.replace(torque_body=[-12.53, -14.94, 13.5])
+    h = thrusting.estimate_horizon(big.inertia, big.torque_at_zero, big.omega0)
     assert 1e3 < h < 1e6
-    est = thrusting.attitude_error_estimate([h * (1 - 1e-6), h * (1 + 1e-6)], case.inertia, case.torque_at_zero,
-                                            case.omega0)
-    assert np.isfinite(est[0]) and np.isnan(est[1])
-    one = rigidspin.solve(case.replace(t=[1e4]), "zero-order")
+    est = thrusting.error_estimates([h * (1 - 1e-6), h * (1 + 1e-6)], big.inertia, big.torque_at_zero,
+                                    big.omega0, (0.0, 0.0, 0.0), big.force_body, big.mass)
+    assert np.isfinite(est[0][0]) and np.isnan(est[0][1]) and np.isnan(est[1][1])
+    one = rigidspin.solve(big.replace(t=[1.01 * h]), "zero-order")
     said = [w for w in one.warnings if "not computed (null)" in w]
     assert len(said) == 1 and f"attitude and velocity error estimates not computed (null) beyond t = {h:.6g} s" \
         in said[0]

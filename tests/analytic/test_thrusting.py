@@ -555,16 +555,29 @@ def test_velocity_error_estimate_random_cases():
     assert 0.6 <= r.min() and r.max() <= 1.4
 
 
-def test_velocity_error_estimate_nan_where_attitude_estimate_is():
-    """Past the attitude estimate's grid limit both are NaN; before it both are finite."""
+def test_estimates_past_the_grid_limit():
+    """Past the grid's limit (MAX_ESTIMATE_GRID points) the estimates come from Levin collocation: finite on the
+    Galileo case (|phi| <= 0.02 rad), and growing. With ten times its transverse torque (|phi| to 0.2 rad) the
+    velocity's series of R does not hold: both are NaN past the limit (unknown, as before the collocation), and
+    the attitude estimate without a force (no series) is still computed."""
     from rigidspin.analytic import thrusting as th
 
     th_h = th._horizon_for_grid(th._params(GALILEO_I, GALILEO_M, GALILEO_W0), th.MAX_ESTIMATE_GRID)
-    t = np.array([0.0, 0.5 * th_h, 1.01 * th_h])
+    t = np.array([0.0, 0.5 * th_h, 1.01 * th_h, 3.0 * th_h])
     att = attitude_error_estimate(t, GALILEO_I, GALILEO_M, GALILEO_W0)
     vel = velocity_error_estimate(t, GALILEO_I, GALILEO_M, GALILEO_W0, (0.0, 0.0, 0.0), GALILEO_F, MASS)
-    assert np.array_equal(np.isnan(att), np.isnan(vel)) and np.isnan(vel[-1]) and np.all(np.isfinite(vel[:2]))
-    assert vel[0] == 0.0
+    assert np.all(np.isfinite(att)) and np.all(np.isfinite(vel)) and att[0] == 0.0 and vel[0] == 0.0
+    assert np.all(np.diff(att) > 0) and np.all(np.diff(vel) > 0)
+    big_M = (10 * GALILEO_M[0], 10 * GALILEO_M[1], GALILEO_M[2])
+    h = th._horizon_for_grid(th._params(GALILEO_I, big_M, GALILEO_W0), th.MAX_ESTIMATE_GRID)
+    t = np.array([0.0, 0.5 * h, 1.01 * h])
+    assert np.abs(euler_angles(np.linspace(0.0, h, 2001), GALILEO_I, big_M, GALILEO_W0)[:, :2]).max() > 0.1
+    att = attitude_error_estimate(t, GALILEO_I, big_M, GALILEO_W0, (0.0, 0.0, 0.0))
+    vel = velocity_error_estimate(t, GALILEO_I, big_M, GALILEO_W0, (0.0, 0.0, 0.0), GALILEO_F, MASS)
+    assert np.all(np.isfinite(att))
+    assert np.isnan(vel[-1]) and np.all(np.isfinite(vel[:2])) and vel[0] == 0.0
+    _a, _v = th.error_estimates(t, GALILEO_I, big_M, GALILEO_W0, (0.0, 0.0, 0.0), GALILEO_F, MASS)
+    assert np.isnan(_a[-1]) and np.isnan(_v[-1]) and np.all(np.isfinite(_a[:2]))
     with pytest.raises(ValueError, match="mass"):
         velocity_error_estimate(t, GALILEO_I, GALILEO_M, GALILEO_W0, (0.0, 0.0, 0.0), GALILEO_F, 0.0)
 

@@ -1489,6 +1489,250 @@ def drift(g, inertia, torque, omega0, euler0, force=None, mass=None, *, vz: str 
 
 
 # ----------------------------------------------------------------------------
+# Levin collocation of the error estimates past the grid (thrusting._levin_estimates, compiled)
+# ----------------------------------------------------------------------------
+@_jit
+def _lu(A, piv):
+    """LU with partial pivoting of the complex square ``A`` in place (LAPACK's getrf order); ``piv`` the rows."""
+    m = A.shape[0]
+    for k in range(m):
+        best, r = -1.0, k
+        for i in range(k, m):
+            v = abs(A[i, k].real) + abs(A[i, k].imag)
+            if v > best:
+                best, r = v, i
+        piv[k] = r
+        if r != k:
+            for j in range(m):
+                A[k, j], A[r, j] = A[r, j], A[k, j]
+        inv = 1.0 / A[k, k]
+        for i in range(k + 1, m):
+            f = A[i, k] * inv
+            A[i, k] = f
+            for j in range(k + 1, m):
+                A[i, j] -= f * A[k, j]
+
+
+@_jit
+def _lu_solve(A, piv, g, col):
+    """Solve in place ``A x = g[:, col]`` with :func:`_lu`'s factors."""
+    m = A.shape[0]
+    for k in range(m):
+        r = piv[k]
+        if r != k:
+            g[k, col], g[r, col] = g[r, col], g[k, col]
+    for i in range(1, m):
+        acc = g[i, col]
+        for k in range(i):
+            acc -= A[i, k] * g[k, col]
+        g[i, col] = acc
+    for i in range(m - 1, -1, -1):
+        acc = g[i, col]
+        for k in range(i + 1, m):
+            acc -= A[i, k] * g[k, col]
+        g[i, col] = acc / A[i, i]
+
+
+@_jit
+def _levin_lus(q, beta, D, h, w, phase, ivp_phase, LU, piv, ivp):
+    """Panel ``q``'s collocation matrices ``d/dt + i beta w(t)``, one per distinct beta, LU-factored; where the
+    beta's phase over the panel is at most ``ivp_phase``, the first row is the initial value ``p(a) = 0``."""
+    nb, m = LU.shape[1], LU.shape[2]
+    sc = 2.0 / h[q]
+    for b in range(nb):
+        A = LU[q, b]
+        for i in range(m):
+            for j in range(m):
+                A[i, j] = D[i, j] * sc
+            A[i, i] += 1j * beta[b] * w[q, i]
+        ivp[q, b] = abs(beta[b]) * phase[q] <= ivp_phase
+        if ivp[q, b]:
+            for j in range(m):
+                A[0, j] = 0.0
+            A[0, 0] = 1.0
+        _lu(A, piv[q, b])
+
+
+@_jit
+def _levin_panel(q, order, ptr, src, coef, bkey, c, p, LU, piv, ivp, g):
+    """One panel ``q`` of ``special.levin.solve``: each row's target less its couplings to the rows solved before
+    it, solved with its beta's factors; ``p[:, q]`` (n, m, R) from ``c[:, q]``."""
+    m, R = c.shape[2], c.shape[3]
+    for r in order:
+        for i in range(m):
+            for k in range(R):
+                g[i, k] = c[r, q, i, k]
+        for e in range(ptr[r], ptr[r + 1]):
+            s, f = src[e], coef[e]
+            for i in range(m):
+                for k in range(R):
+                    g[i, k] -= f * p[s, q, i, k]
+        b = bkey[r]
+        for k in range(R):
+            if ivp[q, b]:
+                g[0, k] = 0.0
+            _lu_solve(LU[q, b], piv[q, b], g, k)
+        for i in range(m):
+            for k in range(R):
+                p[r, q, i, k] = g[i, k]
+
+
+@_jit_inline
+def _mono(X, e, n):
+    """The monomial ``prod_v X[v] ** e[n, v]``."""
+    y = 1.0 + 0.0j
+    for v in range(e.shape[1]):
+        for _ in range(e[n, v]):
+            y *= X[v]
+    return y
+
+
+@_jit
+def _levin_ends(pp, ex, Xe, cum, start):
+    """The integrals from 0 to each panel's start (``cum``) and ``p.Y`` at each panel's start (``start``), (P, R):
+    ``[p.Y]`` over each panel, summed."""
+    n, P, m, R = pp.shape
+    for r in range(R):
+        cum[0, r] = 0.0
+    for q in range(P):
+        for r in range(R):
+            a = 0.0 + 0.0j
+            b = 0.0 + 0.0j
+            for k in range(n):
+                a += pp[k, q, 0, r] * _mono(Xe[q], ex, k)
+                b += pp[k, q, m - 1, r] * _mono(Xe[q + 1], ex, k)
+            start[q, r] = a
+            if q + 1 < P:
+                cum[q + 1, r] = cum[q, r] + b - a
+
+
+@_jit
+def _levin_at(pp, ex, X, cum, start, q, wq, r):
+    """The integral from 0 to a time in panel ``q`` of target ``r``: ``cum + p(t).Y(t) - start``, ``p(t)`` by
+    the barycentric weights ``wq`` (m,) of the time."""
+    n, P, m, R = pp.shape
+    acc = cum[q, r] - start[q, r]
+    for k in range(n):
+        pk = 0.0 + 0.0j
+        for j in range(m):
+            pk += wq[j] * pp[k, q, j, r]
+        acc += pk * _mono(X, ex, k)
+    return acc
+
+
+@_jit_par
+def _levin_all(fd, fe, fz, beta, ed, ee, ez, D, h, s, w, phase, ivp_phase, cd, Xe, has_v, q_rows, Qv, Bv,
+               times_e, z_rows, Zv, t, kq, wq, Xt, drift, dv):
+    """thrusting._levin_estimates after its set-up, compiled (the same operations as the numpy path's, which
+    is the reference: equal to round-off, tested). ``fd, fe, fz``: the drift, horizontal and axial velocity
+    plans flattened with their couplings' values, each ``(order, ptr, src, coef, bkey)``, ``bkey`` into the
+    distinct betas ``beta`` of all three; ``ed, ee, ez`` their exponents; the panels (``D`` on [-1, 1],
+    lengths ``h``, nodes ``s``, ``w`` there, phases); ``cd`` the drift's targets; ``Xe`` the model's variables
+    at the panel ends; the velocity's rate coefficients; the output times ``t`` with their panels ``kq``,
+    barycentric weights ``wq`` and variables ``Xt``."""
+    P, m = s.shape
+    nb = beta.shape[0]
+    nd = ed.shape[0]
+    LU = np.empty((P, nb, m, m), dtype=np.complex128)
+    piv = np.empty((P, nb, m), dtype=np.int64)
+    ivp = np.empty((P, nb), dtype=np.bool_)
+    pd = np.zeros((nd, P, m, 3), dtype=np.complex128)
+    for q in _prange(P):
+        _levin_lus(q, beta, D, h, w, phase, ivp_phase, LU, piv, ivp)
+        g = np.empty((m, 3), dtype=np.complex128)
+        _levin_panel(q, fd[0], fd[1], fd[2], fd[3], fd[4], cd, pd, LU, piv, ivp, g)
+    cum_d = np.empty((P, 3), dtype=np.complex128)
+    st_d = np.empty((P, 3), dtype=np.complex128)
+    _levin_ends(pd, ed, Xe, cum_d, st_d)
+    ne, nz = ee.shape[0], ez.shape[0]
+    pe = np.zeros((ne, P, m, 1), dtype=np.complex128)
+    pz = np.zeros((nz, P, m, 1), dtype=np.complex128)
+    cum_e = np.zeros((P, 1), dtype=np.complex128)
+    st_e = np.zeros((P, 1), dtype=np.complex128)
+    cum_z = np.zeros((P, 1), dtype=np.complex128)
+    st_z = np.zeros((P, 1), dtype=np.complex128)
+    if has_v:
+        ce = np.zeros((ne, P, m, 1), dtype=np.complex128)
+        cz = np.zeros((nz, P, m, 1), dtype=np.complex128)
+        na = q_rows.shape[0]
+        for q in range(P):
+            K0 = cum_d[q, 0] - st_d[q, 0]
+            K1 = cum_d[q, 1] - st_d[q, 1]
+            K2 = cum_d[q, 2] - st_d[q, 2]
+            for j in range(m):
+                kap = K0 + s[q, j] * K1 - K2  # delta phi_z less its sum over the monomials
+                for a in range(na):
+                    ce[q_rows[a], q, j, 0] += Qv[a] + 1j * Bv[a] * kap
+                    cz[z_rows[a], q, j, 0] = Zv[a]
+                for k in range(nd):
+                    pik = pd[k, q, j, 0] + s[q, j] * pd[k, q, j, 1] - pd[k, q, j, 2]
+                    for a in range(na):
+                        if times_e[k, a] >= 0:
+                            ce[times_e[k, a], q, j, 0] += 1j * Bv[a] * pik
+        for qq in _prange(2 * P):
+            q = qq % P
+            g = np.empty((m, 1), dtype=np.complex128)
+            if qq < P:
+                _levin_panel(q, fe[0], fe[1], fe[2], fe[3], fe[4], ce, pe, LU, piv, ivp, g)
+            else:
+                _levin_panel(q, fz[0], fz[1], fz[2], fz[3], fz[4], cz, pz, LU, piv, ivp, g)
+        _levin_ends(pe, ee, Xe, cum_e, st_e)
+        _levin_ends(pz, ez, Xe, cum_z, st_z)
+    for i in _prange(t.shape[0]):
+        if not t[i] > 0.0:  # at t = 0 exactly 0, as on the grid
+            drift[i] = 0.0
+            for c in range(3):
+                dv[i, c] = 0.0
+            continue
+        q = kq[i]
+        i0 = _levin_at(pd, ed, Xt[i], cum_d, st_d, q, wq[i], 0)
+        i1 = _levin_at(pd, ed, Xt[i], cum_d, st_d, q, wq[i], 1)
+        i2 = _levin_at(pd, ed, Xt[i], cum_d, st_d, q, wq[i], 2)
+        drift[i] = (i0 + t[i] * i1 - i2).real
+        if has_v:
+            ve = _levin_at(pe, ee, Xt[i], cum_e, st_e, q, wq[i], 0)
+            vz = _levin_at(pz, ez, Xt[i], cum_z, st_z, q, wq[i], 0)
+            dv[i, 0] = ve.real
+            dv[i, 1] = ve.imag
+            dv[i, 2] = vz.real
+
+
+def levin_estimates(plans, pn, sigma, params, cd, Xe, rates, t, Xt):
+    """thrusting._levin_estimates's collocation and sums, compiled (:func:`_levin_all`): ``(drift (N,), dv (N, 3)
+    or None)``. ``plans`` its _LevinPlans, ``rates`` ``(Q, Z, B)`` at the plans' ``ab`` or None without a
+    force, ``Xt`` the variables at the times ``t``."""
+    from ..special.levin import IVP_PHASE, barycentric, panel_of
+
+    has_v = rates is not None
+    k = plans.nb
+    fd, fe, fz = ((f[0], f[1], f[2], kernel_array(f[3] * params[f[4]], np.complex128), f[5]) if f is not None
+                  else None for f in k.flat)
+    if not has_v:
+        fe = fz = fd
+    beta = kernel_array(k.keys[:, 0] * float(sigma) + k.keys[:, 1])
+    if has_v:
+        Q, Z, B = rates
+        q_rows, z_rows, times_e = plans.q_rows, plans.z_rows, plans.times_e
+    else:
+        Q = Z = B = np.zeros(1, dtype=complex)
+        q_rows = z_rows = np.zeros(1, dtype=np.int64)
+        times_e = np.zeros((1, 1), dtype=np.int64)
+    t = kernel_array(t)
+    kq = panel_of(pn, t)
+    wq = barycentric(pn, kq, t)
+    drift = np.empty(t.shape[0])
+    dv = np.empty((t.shape[0], 3))
+    with _LOCK:
+        _levin_all(fd, fe, fz, beta, k.exps[0], k.exps[1] if has_v else k.exps[0],
+                   k.exps[2] if has_v else k.exps[0], k.D, kernel_array(np.diff(pn.t)), kernel_array(pn.s),
+                   kernel_array(pn.w), kernel_array(pn.phase), float(IVP_PHASE), kernel_array(cd, np.complex128),
+                   kernel_array(Xe, np.complex128), has_v, q_rows, kernel_array(Q, np.complex128),
+                   kernel_array(B, np.complex128), times_e, z_rows, kernel_array(Z, np.complex128),
+                   t, kernel_array(kq, np.int64), kernel_array(wq), kernel_array(Xt, np.complex128), drift, dv)
+    return drift, (dv if has_v else None)
+
+
+# ----------------------------------------------------------------------------
 # node tables: the numpy path's own (chirp._gl01, _lag, _lag_gen, _gl_psi; fresnel's series
 # coefficients), module globals, which numba freezes into the compiled (and cached) code
 # ----------------------------------------------------------------------------

@@ -416,7 +416,9 @@ def _spinup_trajectory(case: Case, method: str, solution: str, omega, bound, bou
         h = thrusting.estimate_horizon(case.inertia, case.torque_at_zero, case.omega0)
         warns.append(f"attitude {'and velocity ' if both else ''}error estimate{'s' if both else ''} not computed "
                      f"(null) beyond t = {h:.6g} s: {'their' if both else 'its'} nutation grid would pass "
-                     f"{thrusting.MAX_ESTIMATE_GRID:,} points (its cost grows with the horizon)")
+                     f"{thrusting.MAX_ESTIMATE_GRID:,} points (its cost grows with the horizon), and with "
+                     f"|phi_x| or |phi_y| above {thrusting.SMALL_ANGLE_THRESHOLD} rad the collocation that takes "
+                     "over there (R of Eq. 47 in series) does not hold")
     if vel is not None:
         part = "Eq. 84 (full small-angle)" if case.axial_velocity == "full" else "Eq. 85 (approximation)"
         warns.append(f"velocity: Beck & Longuski small-angle solution, axial part by {part}, "

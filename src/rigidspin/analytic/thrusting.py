@@ -1014,10 +1014,18 @@ def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str
     p = _params(inertia, torque, omega0)  # raises ValueError on bad input; the grid's size from its floats
     hi = np.array([float(tt.max()) if tt.size else 0.0])
     n_rule = _grid_size_one(float(hi[0]), p)
+    if n_grid is None and n_rule > LEVIN_FROM and (n_rule > MAX_ESTIMATE_GRID or tt.size <= n_rule // 4):
+        # past LEVIN_FROM points the grid costs more than Levin collocation, whose cost grows like the log of the
+        # horizon (but 2-3 us an output time against the grid's 0.5-5 us a point: the grid where the output times
+        # are as many as a quarter of its points, up to its limit); the same choice on either engine
+        r = _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz, engine, model)
+        if r is not None:
+            return np.abs(r[0]), None if r[1] is None else row_norm(r[1])
     if n_grid is None and n_rule > MAX_ESTIMATE_GRID:
-        # The estimates integrate the nutation on a grid (3 points per radian); past MAX_ESTIMATE_GRID points
-        # its cost would grow with the horizon, so they are not computed there (NaN: unknown), rather than
-        # returned under-resolved; the times within the limit get them.
+        # The grid integrates the nutation with 3 points per radian; past MAX_ESTIMATE_GRID points its cost would
+        # grow with the horizon, so where the collocation does not hold either (a force, outside the small-angle
+        # regime) the estimates are not computed there (NaN: unknown), rather than returned under-resolved; the
+        # times within the limit get them.
         ok = tt <= _estimate_horizon(p)
         att = np.full(tt.shape, np.nan)
         vel = None if force is None else np.full(tt.shape, np.nan)
@@ -1040,14 +1048,17 @@ def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str
     return att, row_norm(np.stack([np.interp(tt, g[0], dv[0, :, j]) for j in range(3)], axis=-1))
 
 
-#: Largest internal grid of :func:`attitude_error_estimate` (beyond, the estimate is NaN).
+#: Largest internal grid of :func:`attitude_error_estimate`; beyond, Levin collocation (with a force, in the
+#: small-angle regime only; else the estimates are NaN).
 MAX_ESTIMATE_GRID = 200_001
 
 
 def estimate_horizon(inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike) -> float:
-    """The largest time, s, at which :func:`attitude_error_estimate` and :func:`velocity_error_estimate` are
-    computed (their grid of 3 points per radian of nutation has at most MAX_ESTIMATE_GRID points); beyond it
-    they are NaN. ValueError on inputs :func:`euler_angles` refuses."""
+    """The largest time, s, of the estimates' grid (3 points per radian of nutation, at most MAX_ESTIMATE_GRID
+    points). Beyond it :func:`attitude_error_estimate` is computed by Levin collocation, and so is
+    :func:`velocity_error_estimate` while |phi_x|, |phi_y| stay within SMALL_ANGLE_THRESHOLD (at the
+    collocation's nodes and the output times); else they are NaN there. ValueError on inputs
+    :func:`euler_angles` refuses."""
     return _estimate_horizon(_params(inertia, torque, omega0))
 
 
@@ -1183,6 +1194,277 @@ def _cumsimpson(fun, y, h):
     hs = np.where(h > 0, h, 1.0)
     out = fun(y, dx=1.0, axis=1, initial=0.0) * hs
     return np.where(h > 0, out, 0.0)
+
+
+# ----------------------------------------------------------------------------
+# The estimates past the grid: Levin collocation on the model's products (special.levin)
+# ----------------------------------------------------------------------------
+# The rates the estimates integrate are polynomials in the model's Omega, phi and E = exp(i phi_z) (and their
+# conjugates), which solve a triangular linear system with chirped diagonal (the series path's equations in
+# _taylor_sum): Omega' = i (rho/lambda) omega_z Omega + F/lambda, phi' = k_1 Omega + k_2 Omega* - i omega_z phi,
+# E' = i omega_z E, with omega_z = tau0 + t/lambda. special.levin integrates such polynomials on O(log t) panels
+# at any frequency, where the grid needs 3 points per radian (its size grows like t^2).
+#
+# * The attitude drift's rates are quadratic in them, so its integral is the same definition as the grid's.
+# * The velocity error's rate holds the exact R(phi) of Eq. 47 (cosines and sines of phi_x, phi_y). Here R is
+#   expanded in Taylor series, to order _R_ORDER in (R - A) f (its first terms are of order 2) and to order
+#   _RF_ORDER in the drift's R f (order 0): the terms left out are of relative order |phi|^3 / 6 against those
+#   kept (5.7e-5 at |phi| = 0.07, 1.7e-4 at the small-angle threshold 0.1, 1.3e-6 on the Galileo case; measured
+#   against the grid at 4x its points: 2e-6 to 4e-6 on the Galileo case from 222 to 3,000 s).
+#: Grid points (the grid rule's, :func:`_grid_size_one`) above which the estimates are integrated by Levin
+#: collocation instead of on the grid; both engines take the same path, so they agree as before.
+LEVIN_FROM = 4_097
+_R_ORDER, _RF_ORDER = 4, 2
+# variables (Omega, Omega*, phi, phi*, E): rates i (ds sigma + d1) omega_z with sigma = rho/lambda; levels
+# (Omega 1, phi 2, E 0); params (k_1, k_2, F/lambda, F*/lambda)
+_LV_DS, _LV_D1, _LV_LEVEL = (1.0, -1.0, 0.0, 0.0, 0.0), (0.0, 0.0, -1.0, 1.0, 1.0), (1, 1, 2, 2, 0)
+_LV_COUPLINGS = ((2, 0, 0), (2, 1, 1), (3, 1, 0), (3, 0, 1))
+_LV_FORCING = ((0, 2), (1, 3))
+# attitude drift (see attitude_error_estimate): omega_z (phi^2 + phi*^2)/4 - (Omega + Omega*)(phi - phi*)/(4 i s_y)
+# [omega_x phi_y with omega_x = Re Omega / s_y, phi_y = Im phi], and (I_x - I_y)/I_z omega_x omega_y
+# = (I_x - I_y)/I_z (Omega^2 - Omega*^2)/(4 i s_x s_y), integrated twice
+_LV_W = ((0, 0, 2, 0, 0), (0, 0, 0, 2, 0))  # times omega_z / 4
+_LV_C = (((1, 0, 1, 0, 0), -1.0), ((1, 0, 0, 1, 0), 1.0), ((0, 1, 1, 0, 0), -1.0), ((0, 1, 0, 1, 0), 1.0))
+_LV_Q2 = (((2, 0, 0, 0, 0), 1.0), ((0, 2, 0, 0, 0), -1.0))
+
+
+class _LevinPlans(NamedTuple):
+    """special.levin plans of the estimates, and where their monomials meet. The velocity's are two: the
+    horizontal rate's monomials all hold E once and the axial rate's none, and no coupling changes E's power."""
+
+    drift: object  # the attitude drift's Plan
+    ve: object  # the horizontal velocity error's: E phi^a phi*^b (the rates Q and i delta phi_z B), closed
+    vz: object  # the axial one's: phi^a phi*^b (the rate Z)
+    ab: NDArray  # (k, 2) the (phi, phi*) exponents of the expansions' terms
+    q_rows: NDArray  # rows in ve of E phi^a phi*^b, per ab
+    z_rows: NDArray  # rows in vz of phi^a phi*^b, per ab
+    times_e: NDArray  # (n_drift, k) rows in ve of E phi^a phi*^b times each drift monomial (-1: not needed)
+    nb: object  # _LevinFlat: the plans as the compiled kernel takes them
+
+
+class _LevinFlat(NamedTuple):
+    flat: tuple  # special.levin.flatten of drift, ve, vz (None without a force)
+    keys: NDArray  # their distinct betas (special.levin.beta_keys)
+    exps: tuple  # their exponents, (n, 5) int arrays
+    D: NDArray  # the differentiation matrix on [-1, 1] (special.levin.NODES nodes)
+
+
+def _levin_flat(plans) -> _LevinFlat:
+    from ..special import levin
+
+    keys = levin.beta_keys(*plans)
+    return _LevinFlat(tuple(levin.flatten(q, keys) for q in plans) + (None,) * (3 - len(plans)), keys,
+                      tuple(np.array(q.exps, dtype=np.int64) for q in plans), levin.cheb_lobatto(levin.NODES)[1])
+
+
+@lru_cache(maxsize=2)
+def _levin_plans(has_v: bool) -> _LevinPlans:
+    from ..special import levin
+
+    targets = list(_LV_W) + [e for e, _c in _LV_C] + [e for e, _c in _LV_Q2]
+    pd = levin.plan(_LV_DS, _LV_D1, _LV_LEVEL, _LV_COUPLINGS, _LV_FORCING, targets)
+    dmax = max(_R_ORDER, _RF_ORDER + 2)
+    ab = np.array([(a, b) for a in range(dmax + 1) for b in range(dmax + 1 - a)], dtype=np.int64)
+    none = ab[:0, 0]
+    if not has_v:
+        return _LevinPlans(pd, None, None, ab, none, none, ab[:0], _levin_flat([pd]))
+    mk = lambda tg: levin.plan(_LV_DS, _LV_D1, _LV_LEVEL, _LV_COUPLINGS, _LV_FORCING, tg)  # noqa: E731
+    pe = mk([(0, 0, a, b, 1) for a, b in ab] + [(e[0], e[1], e[2], e[3], 1) for e in pd.exps])
+    pz = mk([(0, 0, a, b, 0) for a, b in ab])
+    q_rows = np.array([pe.index[(0, 0, a, b, 1)] for a, b in ab])
+    z_rows = np.array([pz.index[(0, 0, a, b, 0)] for a, b in ab])
+    times_e = np.full((len(pd.exps), len(ab)), -1, dtype=np.int64)
+    for r, e in enumerate(pd.exps):
+        for j, (a, b) in enumerate(ab):
+            if a + b <= _RF_ORDER:
+                times_e[r, j] = pe.index[(e[0], e[1], e[2] + a, e[3] + b, 1)]
+    return _LevinPlans(pd, pe, pz, ab, q_rows, z_rows, times_e, _levin_flat([pd, pe, pz]))
+
+
+def _poly_mul(a, b, d):
+    """Product of two polynomials in (x, y), arrays ``[i, j]`` of ``x^i y^j``, truncated to total degree d."""
+    out = np.zeros((d + 1, d + 1), dtype=complex)
+    for i in range(d + 1):
+        for j in range(d + 1 - i):
+            if a[i, j] != 0:
+                out[i:, j:] += a[i, j] * b[: d + 1 - i, : d + 1 - j]
+    out[np.add.outer(np.arange(d + 1), np.arange(d + 1)) > d] = 0.0
+    return out
+
+
+def _to_phi(a, d):
+    """A polynomial in (phi_x, phi_y) as one in (phi, phi*): phi_x = (phi + phi*)/2, phi_y = (phi - phi*)/(2i)."""
+    from math import comb
+
+    out = np.zeros((d + 1, d + 1), dtype=complex)
+    for i in range(d + 1):
+        for j in range(d + 1 - i):
+            if a[i, j] == 0:
+                continue
+            for u in range(i + 1):
+                for v in range(j + 1):
+                    out[u + v, i - u + j - v] += a[i, j] * comb(i, u) * comb(j, v) * (-1) ** (j - v) / (
+                        2**i * (2j) ** j)
+    return out
+
+
+@lru_cache(maxsize=64)
+def _rate_polys(fx: float, fy: float, fz: float, vz: str):
+    """The velocity error's rates (see velocity_error_estimate) as polynomials in (phi, phi*), arrays ``[a, b]``:
+    ``Q`` with ``(r - a)_x + i (r - a)_y = E Q`` to order _R_ORDER; ``Z = (R f)_z - a_z`` to order _R_ORDER; and
+    ``B = (Rx(phi_x) Ry(phi_y) f)_x + i (...)_y`` to order _RF_ORDER (the drift's ``i delta phi_z E B``)."""
+    from math import factorial
+
+    d = max(_R_ORDER, _RF_ORDER)
+    cx, sx, cy, sy = (np.zeros((d + 1, d + 1), dtype=complex) for _ in range(4))
+    for k in range(d + 1):  # Taylor series of cos, sin
+        c = 0.0 if k % 2 else (-1) ** (k // 2) / factorial(k)
+        s = (-1) ** ((k - 1) // 2) / factorial(k) if k % 2 else 0.0
+        cx[k, 0], sx[k, 0], cy[0, k], sy[0, k] = c, s, c, s
+    one, px, py = (np.zeros((d + 1, d + 1), dtype=complex) for _ in range(3))
+    one[0, 0] = px[1, 0] = py[0, 1] = 1.0
+    # b = Rx(phi_x) Ry(phi_y) f (Eq. 47 without Rz, as in _vel_drift_arr)
+    b0 = cy * fx + sy * fz
+    b1 = cx * fy + _poly_mul(sx, sy, d) * fx - _poly_mul(sx, cy, d) * fz
+    b2 = sx * fy - _poly_mul(cx, sy, d) * fx + _poly_mul(cx, cy, d) * fz
+    bc = b0 + 1j * b1
+    # A f / E (Eq. 48): f_x + i f_y - i f_z phi
+    q = bc - (fx + 1j * fy) * one + 1j * fz * px - fz * py
+    a2 = fz * one if vz == "eq85" else -py * fx + px * fy + fz * one
+    deg = np.add.outer(np.arange(d + 1), np.arange(d + 1))
+    cut = lambda a, k: np.where(deg <= k, a, 0.0)  # noqa: E731
+    return _to_phi(cut(q, _R_ORDER), d), _to_phi(cut(b2 - a2, _R_ORDER), d), _to_phi(cut(bc, _RF_ORDER), d)
+
+
+def _levin_model(tq, inertia, torque, omega0, euler0, engine: str):
+    """The model's (Omega, Omega*, phi, phi*, E) (N, 5) at the times ``tq``: the compiled trajectory where the
+    engine allows, else the numpy path (the same values to round-off)."""
+    p = _params(inertia, torque, omega0)
+    r = None
+    if resolve_engine(engine, "thrusting", numpy_work("thrusting", times=tq.shape[0])) == "numba":
+        from . import _thrusting_nb
+
+        r = _thrusting_nb.trajectory(tq, inertia, torque, omega0, euler0) if _thrusting_nb.available() else None
+    if r is None:
+        c = _core(tq, inertia, torque, omega0, euler0, "exact")
+        w = zero_order(tq, inertia, torque, omega0)
+        phi, phiz = c.phi[0], c.phiz[0]
+    else:
+        w, ang = r[0], r[1]
+        phi, phiz = ang[:, 0] + 1j * ang[:, 1], ang[:, 2]
+    return _levin_x(w, phi, phiz, p)
+
+
+def _levin_x(w, phi, phiz, p: _Params):
+    Om = w[:, 0] * p.sy + 1j * w[:, 1] * p.sx  # Eq. 5a (erratum 5)
+    return np.stack([Om, np.conj(Om), phi, np.conj(phi), np.exp(1j * phiz)], axis=-1)
+
+
+def _monomials(X, exps):
+    """``prod_v X[:, v] ** exps[n, v]`` (n, N) by a table of powers."""
+    E = np.asarray(exps, dtype=np.int64)
+    top = int(E.max(initial=0))
+    pw = np.ones((X.shape[1], top + 1, X.shape[0]), dtype=complex)
+    for k in range(1, top + 1):
+        pw[:, k] = pw[:, k - 1] * X.T
+    out = pw[0, E[:, 0]]
+    for v in range(1, X.shape[1]):
+        out = out * pw[v, E[:, v]]
+    return out
+
+
+def _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz: str, engine: str, model=None):
+    """The phi_z drift (N,) and, with a force, velocity error (N, 3) at the times ``tt`` (>= 0) by Levin
+    collocation (see the block comment above; the grid's definitions, :func:`_drift_arr`, :func:`_vel_drift_arr`);
+    None with a force where |phi_x| or |phi_y| passes SMALL_ANGLE_THRESHOLD at a node or an output time (R's
+    series would no longer be within about 1e-3 of R).
+    ``model``: the compiled model's ``(omega, euler312)`` at ``tt`` where the caller has them. Below the set-up,
+    numpy (``special.levin.solve``, the reference) or the compiled twin (:func:`._thrusting_nb.levin_estimates`,
+    the same to round-off, tested) as ``engine`` resolves."""
+    from ..special import levin
+
+    p = _params(inertia, torque, omega0)
+    Ix, Iy, Iz = (float(v) for v in np.asarray(inertia, dtype=float).reshape(3))
+    has_v = force is not None
+    pl = _levin_plans(has_v)
+    sigma = p.rho / p.lam
+    params = np.array([p.k1, p.k2, p.F / p.lam, np.conj(p.F / p.lam)])
+    used = [pl.drift] if not has_v else [pl.drift, pl.ve, pl.vz]
+    bmax = max(float(np.max(np.abs(q.bs * sigma + q.b1))) for q in used)
+    pn = levin.panels(float(tt.max()), p.tau0, p.lam, bmax)
+    P, m = pn.s.shape
+    # the drift's three integrals: of the Eq. 21 rates (q1), of the Eq. 1c rate (q2) and of s q2:
+    # delta phi_z(t) = int_0^t q1 + t int_0^t q2 - int_0^t s q2
+    c = np.zeros((len(pl.drift.exps), P, m, 3), dtype=complex)
+    for e in _LV_W:
+        c[pl.drift.index[e], :, :, 0] = 0.25 * pn.w
+    for e, sgn in _LV_C:
+        c[pl.drift.index[e], :, :, 0] = sgn / (4j * p.sy)
+    for e, sgn in _LV_Q2:
+        c[pl.drift.index[e], :, :, 1] = sgn * (Ix - Iy) / Iz / (4j * p.sx * p.sy)
+        c[pl.drift.index[e], :, :, 2] = c[pl.drift.index[e], :, :, 1] * pn.s
+    # the model at every node (the panel ends among them): the ends for the sums, and |phi| for the expansion
+    Xn = _levin_model(pn.s.reshape(-1), inertia, torque, omega0, euler0, engine).reshape(P, m, 5)
+    Xe = np.concatenate([Xn[:, 0], Xn[-1:, -1]])
+    if model is not None:
+        Xt = _levin_x(model[0], model[1][:, 0] + 1j * model[1][:, 1], model[1][:, 2], p)
+    else:
+        Xt = _levin_model(tt, inertia, torque, omega0, euler0, engine)
+    if has_v:  # R's series (see the block comment) holds in the small-angle regime only
+        big = max(np.max(np.abs(Xn[..., 2].real)), np.max(np.abs(Xn[..., 2].imag)),
+                  np.max(np.abs(Xt[:, 2].real)), np.max(np.abs(Xt[:, 2].imag)))
+        if not big <= SMALL_ANGLE_THRESHOLD:
+            return None
+    a_, b_ = pl.ab[:, 0], pl.ab[:, 1]
+    if has_v:
+        fm = np.asarray(force, dtype=float).reshape(3) / float(mass)
+        Q, Z, B = _rate_polys(float(fm[0]), float(fm[1]), float(fm[2]), vz)
+    if resolve_engine(engine, "thrusting", numpy_work("thrusting", times=64 * P)) == "numba":
+        from . import _thrusting_nb as nb
+
+        if nb.available():
+            rates = (Q[a_, b_], Z[a_, b_], B[a_, b_]) if has_v else None
+            return nb.levin_estimates(pl, pn, sigma, params, c, Xe, rates, tt, Xt)
+    ps = [levin.solve(pl.drift, pn, c, sigma, params)]
+    Ye = [_monomials(Xe, q.exps) for q in used]  # (n, P + 1) at the panel ends
+    ends = []  # per plan: (the integrals from 0 to each panel's start, p.Y at each panel's start), (P, R) each
+
+    def add_ends(k):
+        start = np.einsum("npr,np->pr", ps[k][:, :, 0, :], Ye[k][:, :-1])
+        tot = np.einsum("npr,np->pr", ps[k][:, :, -1, :], Ye[k][:, 1:]) - start
+        ends.append((np.concatenate([np.zeros((1, tot.shape[1])), np.cumsum(tot, axis=0)])[:-1], start))
+
+    add_ends(0)
+    if has_v:
+        # i delta phi_z E B, with delta phi_z(s) = sum_a pi_a(s) x^a(s) + kappa(s) on each panel
+        pd_ = ps[0]
+        pi = pd_[..., 0] + pn.s[None] * pd_[..., 1] - pd_[..., 2]  # (n_drift, P, m)
+        K = ends[0][0] - ends[0][1]
+        kappa = K[:, :1] + pn.s * K[:, 1:2] - K[:, 2:3]
+        ce = np.zeros((len(pl.ve.exps), P, m, 1), dtype=complex)
+        ce[pl.q_rows, :, :, 0] += Q[a_, b_][:, None, None] + 1j * B[a_, b_][:, None, None] * kappa[None]
+        r_, j_ = np.nonzero(pl.times_e >= 0)
+        np.add.at(ce[..., 0], pl.times_e[r_, j_], 1j * B[a_[j_], b_[j_]][:, None, None] * pi[r_])
+        cz = np.zeros((len(pl.vz.exps), P, m, 1), dtype=complex)
+        cz[pl.z_rows, :, :, 0] = Z[a_, b_][:, None, None]
+        ps += [levin.solve(pl.ve, pn, ce, sigma, params), levin.solve(pl.vz, pn, cz, sigma, params)]
+        add_ends(1)
+        add_ends(2)
+    drift = np.zeros(tt.shape)
+    dv = np.zeros(tt.shape + (3,)) if has_v else None
+    chunk = 2048
+    for lo in range(0, tt.size, chunk):  # the monomials at the output times, a chunk at a time (n x chunk)
+        ts, Xs = tt[lo:lo + chunk], Xt[lo:lo + chunk]
+        k = levin.panel_of(pn, ts)
+        ints = [ends[j][0][k] - ends[j][1][k]
+                + np.einsum("nNr,nN->Nr", levin.interp(pn, k, ts, ps[j]), _monomials(Xs, q.exps))
+                for j, q in enumerate(used)]
+        on = ts > 0  # at t = 0 exactly 0, as on the grid
+        drift[lo:lo + chunk] = np.where(on, (ints[0][:, 0] + ts * ints[0][:, 1] - ints[0][:, 2]).real, 0.0)
+        if has_v:
+            dvs = np.stack([ints[1][:, 0].real, ints[1][:, 0].imag, ints[2][:, 0].real], axis=-1)
+            dv[lo:lo + chunk] = np.where(on[:, None], dvs, 0.0)
+    return drift, dv
 
 
 def _batch_inputs(t_final, inertia, torque, omega0, force, mass, euler0, v0):

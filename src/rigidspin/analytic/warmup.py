@@ -43,6 +43,8 @@ def _exercise(family: str) -> None:
             for method in ("first-order", "zero-order"):
                 rigidspin.solve(short, method)
                 solve_batch(short, method, omega0=w, t=t[-1:], estimate=True)
+            if name == "galileo-spinup":  # past the estimates' grid: their Levin collocation kernel
+                rigidspin.solve(short.replace(t=[1e3]), "zero-order")
 
 
 def compile_family(family: str, *, wait: bool = True) -> float | None:
