@@ -1493,7 +1493,8 @@ def drift(g, inertia, torque, omega0, euler0, force=None, mass=None, *, vz: str 
 # ----------------------------------------------------------------------------
 @_jit
 def _lu(A, piv):
-    """LU with partial pivoting of the complex square ``A`` in place (LAPACK's getrf order); ``piv`` the rows."""
+    """LU with partial pivoting of the complex square ``A`` in place (LAPACK's getrf order, U's diagonal stored
+    as its reciprocals); ``piv`` the rows."""
     m = A.shape[0]
     for k in range(m):
         best, r = -1.0, k
@@ -1506,6 +1507,7 @@ def _lu(A, piv):
             for j in range(m):
                 A[k, j], A[r, j] = A[r, j], A[k, j]
         inv = 1.0 / A[k, k]
+        A[k, k] = inv  # the diagonal held as its reciprocals (:func:`_lu_solve` multiplies)
         for i in range(k + 1, m):
             f = A[i, k] * inv
             A[i, k] = f
@@ -1530,7 +1532,7 @@ def _lu_solve(A, piv, g, col):
         acc = g[i, col]
         for k in range(i + 1, m):
             acc -= A[i, k] * g[k, col]
-        g[i, col] = acc / A[i, i]
+        g[i, col] = acc * A[i, i]
 
 
 @_jit
@@ -1621,15 +1623,15 @@ def _levin_at(pp, ex, X, cum, start, q, wq, r):
 
 
 @_jit_par
-def _levin_all(fd, fe, fz, beta, ed, ee, ez, D, h, s, w, phase, ivp_phase, cd, Xe, has_v, q_rows, Qv, Bv,
-               times_e, z_rows, Zv, t, kq, wq, Xt, drift, dv):
+def _levin_all(fd, fe, fz, beta, ed, ee, ez, D, ends, h, s, w, phase, xr, bw, ivp_phase, cd, Xe, has_v, q_rows,
+               Qv, Bv, times_e, z_rows, Zv, t, Xt, drift, dv):
     """thrusting._levin_estimates after its set-up, compiled (the same operations as the numpy path's, which
     is the reference: equal to round-off, tested). ``fd, fe, fz``: the drift, horizontal and axial velocity
     plans flattened with their couplings' values, each ``(order, ptr, src, coef, bkey)``, ``bkey`` into the
     distinct betas ``beta`` of all three; ``ed, ee, ez`` their exponents; the panels (``D`` on [-1, 1],
     lengths ``h``, nodes ``s``, ``w`` there, phases); ``cd`` the drift's targets; ``Xe`` the model's variables
-    at the panel ends; the velocity's rate coefficients; the output times ``t`` with their panels ``kq``,
-    barycentric weights ``wq`` and variables ``Xt``."""
+    at the panel ends; the velocity's rate coefficients; the output times ``t`` and the variables ``Xt`` there
+    (``ends``, ``xr``, ``bw``: the panel ends, reference nodes and barycentric weights that place them)."""
     P, m = s.shape
     nb = beta.shape[0]
     nd = ed.shape[0]
@@ -1684,14 +1686,28 @@ def _levin_all(fd, fe, fz, beta, ed, ee, ez, D, h, s, w, phase, ivp_phase, cd, X
             for c in range(3):
                 dv[i, c] = 0.0
             continue
-        q = kq[i]
-        i0 = _levin_at(pd, ed, Xt[i], cum_d, st_d, q, wq[i], 0)
-        i1 = _levin_at(pd, ed, Xt[i], cum_d, st_d, q, wq[i], 1)
-        i2 = _levin_at(pd, ed, Xt[i], cum_d, st_d, q, wq[i], 2)
+        # the time's panel (the last for t = T) and barycentric weights (special.levin.barycentric)
+        q = min(max(np.searchsorted(ends, t[i], side="right") - 1, 0), P - 1)
+        xq = 2.0 * (t[i] - ends[q]) / h[q] - 1.0 if h[q] > 0 else -1.0
+        wq = np.empty(m)
+        hit = -1
+        tot = 0.0
+        for j in range(m):
+            d = xq - xr[j]
+            if d == 0.0:
+                hit = j
+            else:
+                wq[j] = bw[j] / d
+                tot += wq[j]
+        for j in range(m):
+            wq[j] = (1.0 if j == hit else 0.0) if hit >= 0 else wq[j] / tot
+        i0 = _levin_at(pd, ed, Xt[i], cum_d, st_d, q, wq, 0)
+        i1 = _levin_at(pd, ed, Xt[i], cum_d, st_d, q, wq, 1)
+        i2 = _levin_at(pd, ed, Xt[i], cum_d, st_d, q, wq, 2)
         drift[i] = (i0 + t[i] * i1 - i2).real
         if has_v:
-            ve = _levin_at(pe, ee, Xt[i], cum_e, st_e, q, wq[i], 0)
-            vz = _levin_at(pz, ez, Xt[i], cum_z, st_z, q, wq[i], 0)
+            ve = _levin_at(pe, ee, Xt[i], cum_e, st_e, q, wq, 0)
+            vz = _levin_at(pz, ez, Xt[i], cum_z, st_z, q, wq, 0)
             dv[i, 0] = ve.real
             dv[i, 1] = ve.imag
             dv[i, 2] = vz.real
@@ -1701,7 +1717,7 @@ def levin_estimates(plans, pn, sigma, params, cd, Xe, rates, t, Xt):
     """thrusting._levin_estimates's collocation and sums, compiled (:func:`_levin_all`): ``(drift (N,), dv (N, 3)
     or None)``. ``plans`` its _LevinPlans, ``rates`` ``(Q, Z, B)`` at the plans' ``ab`` or None without a
     force, ``Xt`` the variables at the times ``t``."""
-    from ..special.levin import IVP_PHASE, barycentric, panel_of
+    from ..special.levin import IVP_PHASE
 
     has_v = rates is not None
     k = plans.nb
@@ -1718,17 +1734,14 @@ def levin_estimates(plans, pn, sigma, params, cd, Xe, rates, t, Xt):
         q_rows = z_rows = np.zeros(1, dtype=np.int64)
         times_e = np.zeros((1, 1), dtype=np.int64)
     t = kernel_array(t)
-    kq = panel_of(pn, t)
-    wq = barycentric(pn, kq, t)
     drift = np.empty(t.shape[0])
     dv = np.empty((t.shape[0], 3))
     with _LOCK:
         _levin_all(fd, fe, fz, beta, k.exps[0], k.exps[1] if has_v else k.exps[0],
-                   k.exps[2] if has_v else k.exps[0], k.D, kernel_array(np.diff(pn.t)), kernel_array(pn.s),
-                   kernel_array(pn.w), kernel_array(pn.phase), float(IVP_PHASE), kernel_array(cd, np.complex128),
-                   kernel_array(Xe, np.complex128), has_v, q_rows, kernel_array(Q, np.complex128),
-                   kernel_array(B, np.complex128), times_e, z_rows, kernel_array(Z, np.complex128),
-                   t, kernel_array(kq, np.int64), kernel_array(wq), kernel_array(Xt, np.complex128), drift, dv)
+                   k.exps[2] if has_v else k.exps[0], k.D, pn.t, pn.h, pn.s, pn.w, pn.phase, pn.x, pn.bw,
+                   float(IVP_PHASE), kernel_array(cd, np.complex128), kernel_array(Xe, np.complex128), has_v, q_rows,
+                   kernel_array(Q, np.complex128), kernel_array(B, np.complex128), times_e, z_rows,
+                   kernel_array(Z, np.complex128), t, kernel_array(Xt, np.complex128), drift, dv)
     return drift, (dv if has_v else None)
 
 

@@ -1213,7 +1213,7 @@ def _cumsimpson(fun, y, h):
 #   against the grid at 4x its points: 2e-6 to 4e-6 on the Galileo case from 222 to 3,000 s).
 #: Grid points (the grid rule's, :func:`_grid_size_one`) above which the estimates are integrated by Levin
 #: collocation instead of on the grid; both engines take the same path, so they agree as before.
-LEVIN_FROM = 4_097
+LEVIN_FROM = 2_049
 _R_ORDER, _RF_ORDER = 4, 2
 # variables (Omega, Omega*, phi, phi*, E): rates i (ds sigma + d1) omega_z with sigma = rho/lambda; levels
 # (Omega 1, phi 2, E 0); params (k_1, k_2, F/lambda, F*/lambda)
@@ -1336,10 +1336,9 @@ def _rate_polys(fx: float, fy: float, fz: float, vz: str):
     return _to_phi(cut(q, _R_ORDER), d), _to_phi(cut(b2 - a2, _R_ORDER), d), _to_phi(cut(bc, _RF_ORDER), d)
 
 
-def _levin_model(tq, inertia, torque, omega0, euler0, engine: str):
+def _levin_model(tq, inertia, torque, omega0, euler0, engine: str, p: _Params):
     """The model's (Omega, Omega*, phi, phi*, E) (N, 5) at the times ``tq``: the compiled trajectory where the
-    engine allows, else the numpy path (the same values to round-off)."""
-    p = _params(inertia, torque, omega0)
+    engine allows, else the numpy path (the same values to round-off); ``p`` the case's :func:`_params`."""
     r = None
     if resolve_engine(engine, "thrusting", numpy_work("thrusting", times=tq.shape[0])) == "numba":
         from . import _thrusting_nb
@@ -1403,13 +1402,15 @@ def _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz: str, 
     for e, sgn in _LV_Q2:
         c[pl.drift.index[e], :, :, 1] = sgn * (Ix - Iy) / Iz / (4j * p.sx * p.sy)
         c[pl.drift.index[e], :, :, 2] = c[pl.drift.index[e], :, :, 1] * pn.s
-    # the model at every node (the panel ends among them): the ends for the sums, and |phi| for the expansion
-    Xn = _levin_model(pn.s.reshape(-1), inertia, torque, omega0, euler0, engine).reshape(P, m, 5)
+    # the model at every node (the panel ends among them: the sums' ends; |phi| for R's series) and at the
+    # output times where the caller has not given it: one evaluation
+    nodes = pn.s.reshape(-1)
+    X = _levin_model(nodes if model is not None else np.concatenate([nodes, tt]), inertia, torque, omega0,
+                     euler0, engine, p)
+    Xn = X[:nodes.size].reshape(P, m, 5)
     Xe = np.concatenate([Xn[:, 0], Xn[-1:, -1]])
-    if model is not None:
-        Xt = _levin_x(model[0], model[1][:, 0] + 1j * model[1][:, 1], model[1][:, 2], p)
-    else:
-        Xt = _levin_model(tt, inertia, torque, omega0, euler0, engine)
+    Xt = X[nodes.size:] if model is None else _levin_x(model[0], model[1][:, 0] + 1j * model[1][:, 1],
+                                                        model[1][:, 2], p)
     if has_v:  # R's series (see the block comment) holds in the small-angle regime only
         big = max(np.max(np.abs(Xn[..., 2].real)), np.max(np.abs(Xn[..., 2].imag)),
                   np.max(np.abs(Xt[:, 2].real)), np.max(np.abs(Xt[:, 2].imag)))

@@ -186,33 +186,28 @@ class Panels(NamedTuple):
     t: NDArray  # (P + 1,) panel ends in t, increasing from 0
     s: NDArray  # (P, m) nodes in t
     w: NDArray  # (P, m) w(t) at the nodes
-    D: NDArray  # (P, m, m) d/dt on each panel
+    h: NDArray  # (P,) panel lengths
     phase: NDArray  # (P,) int |w| dt over each panel
     x: NDArray  # (m,) reference nodes on [-1, 1]
     bw: NDArray  # (m,) barycentric weights
+    D: NDArray  # (m, m) d/dx on [-1, 1] (on a panel: times 2/h)
 
 
 def panels(T: float, w0: float, lam: float, beta_max: float, m: int | None = None) -> Panels:
     """Panels of [0, T] for ``w(t) = w0 + t/lam``: ends from :func:`tau_edges` (``tc`` so that every monomial's
     phase on ``|tau| <= tc`` is at most IVP_PHASE), mapped to t."""
     m = NODES if m is None else int(m)
-    tau1 = w0 + T / lam
-    tc = np.sqrt(2.0 * IVP_PHASE / max(beta_max * abs(lam), 1e-300))
-    te = tau_edges(w0, tau1, tc)
-    t = (te - w0) * lam
-    t[0], t[-1] = 0.0, T
-    t = np.maximum.accumulate(t)
-    keep = np.concatenate([[True], np.diff(t) > 0])
-    t = t[keep] if keep.sum() >= 2 else np.array([0.0, T])
+    tc = (2.0 * IVP_PHASE / max(beta_max * abs(lam), 1e-300)) ** 0.5
+    te = tau_edges(w0, w0 + T / lam, tc)
+    t = np.maximum.accumulate(np.concatenate([[0.0], np.clip((te[1:-1] - w0) * lam, 0.0, T), [T]]))
+    t = t[np.concatenate([[True], t[1:] > t[:-1]])] if T > 0 else np.array([0.0, 0.0])
     x, D, bw = cheb_lobatto(m)
-    a, b = t[:-1, None], t[1:, None]
-    s = a + 0.5 * (b - a) * (x[None, :] + 1.0)
-    s[:, 0], s[:, -1] = t[:-1], t[1:]
-    h = (b - a)[:, 0]
-    Dp = D[None, :, :] * (2.0 / h)[:, None, None]
+    h = t[1:] - t[:-1]
+    s = t[:-1, None] + (0.5 * h)[:, None] * (x + 1.0)
+    s[:, -1] = t[1:]
     taus = w0 + t / lam
     phase = abs(lam) * int_abs_tau(taus[:-1], taus[1:])
-    return Panels(t, s, w0 + s / lam, Dp, phase, x, bw)
+    return Panels(t, s, w0 + s / lam, h, phase, x, bw, D)
 
 
 def solve(pl: Plan, pn: Panels, c: NDArray, sigma: float, params: NDArray) -> NDArray:
@@ -230,8 +225,8 @@ def solve(pl: Plan, pn: Panels, c: NDArray, sigma: float, params: NDArray) -> ND
             coef = mult * params[par]
             loc = np.searchsorted(rows, dst)
             np.add.at(g, loc, -coef[:, None, None, None] * p[src])
-        A = pn.D[None, :, :, :] + 1j * beta[rows][:, None, None, None] * np.eye(m)[None, None] \
-            * pn.w[None, :, :, None]
+        A = (pn.D[None, :, :] * (2.0 / pn.h)[:, None, None])[None] \
+            + 1j * beta[rows][:, None, None, None] * np.eye(m)[None, None] * pn.w[None, :, :, None]
         ivp = np.abs(beta[rows])[:, None] * pn.phase[None, :] <= IVP_PHASE
         if np.any(ivp):
             A = A.copy()
