@@ -100,8 +100,9 @@ def test_zero_order_far_horizon_is_cheap_and_honest():
     assert np.isfinite(tr.error_bound["attitude"][0]) and tr.error_bound["attitude"][1] > 10.0
     assert np.isfinite(tr.error_bound["velocity"][1])
     assert not any("not computed (null)" in w for w in tr.warnings)
-    # where the collocation does not hold (a force, |phi| past the small-angle threshold) the estimates stop at
-    # the grid's limit, and the warning names it, also when no output time has one (it said "beyond t = 0 s")
+    # where the collocation does not hold (a force, |phi| past the small-angle threshold) the velocity error
+    # estimate stops at the grid's limit, and the warning names it, also when no output time has one (it said
+    # "beyond t = 0 s")
     from rigidspin.analytic import thrusting
 
     big = case.replace(torque_body=[-12.53, -14.94, 13.5])
@@ -109,10 +110,9 @@ def test_zero_order_far_horizon_is_cheap_and_honest():
     assert 1e3 < h < 1e6
     est = thrusting.error_estimates([h * (1 - 1e-6), h * (1 + 1e-6)], big.inertia, big.torque_at_zero,
                                     big.omega0, (0.0, 0.0, 0.0), big.force_body, big.mass)
-    assert np.isfinite(est[0][0]) and np.isnan(est[0][1]) and np.isnan(est[1][1])
+    assert np.all(np.isfinite(est[0])) and np.isfinite(est[1][0]) and np.isnan(est[1][1])
     one = rigidspin.solve(big.replace(t=[1.01 * h]), "zero-order")
     said = [w for w in one.warnings if "not computed (null)" in w]
-    assert len(said) == 1 and f"attitude and velocity error estimates not computed (null) beyond t = {h:.6g} s" \
-        in said[0]
+    assert len(said) == 1 and said[0].startswith(f"velocity error estimate not computed (null) beyond t = {h:.6g} s")
     # v_z of the axial thrust alone grows like f_z t / m (Beck & Longuski Eq. 85 corrected)
     assert abs(tr.velocity[1, 2] - 10.0 * 1e6 / 2000.0) < 1e-2 * 5000.0

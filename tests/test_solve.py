@@ -133,14 +133,14 @@ def test_spinup_refuses_unresolvable_phase_and_says_what_it_did_not_estimate():
     b = solve_batch(galileo, "zero-order", omega0=np.tile(galileo.omega0, (2, 1)), t=[3e9])
     assert not b.ok.any() and "phi_z exceeds 2**52 rad" in b.errors[1] and np.isnan(b.omega).all()
     # far beyond its grid, where the collocation that takes over does not hold (|phi| past 0.1 rad with a force),
-    # the attitude estimate is null, and the summary says so instead of "nan"
+    # the velocity error estimate is null, and the summary says so instead of "nan"
     big = galileo.replace(torque_body=[-12.53, -14.94, 13.5])
     tr = rigidspin.solve(big.replace(t=[0.0, 1e4]), "zero-order")
-    assert np.isnan(tr.error_bound["attitude"][1])
+    assert np.isnan(tr.error_bound["velocity"][1]) and np.isfinite(tr.error_bound["attitude"][1])
     lines = {x.split(":")[0]: x for x in tr.summary().splitlines()}
-    assert "max 0 rad for t <= 0 s (not computed beyond)" in lines["error estimate on attitude"]
+    assert "max 0 m/s for t <= 0 s (not computed beyond)" in lines["error estimate on velocity"]
     tr = rigidspin.solve(big.replace(t=[1e4]), "zero-order")
-    assert "error estimate on attitude: not computed (estimate" in tr.summary()
+    assert "error estimate on velocity: not computed (estimate" in tr.summary()
 
 
 def test_initial_velocity_without_force_is_flagged():

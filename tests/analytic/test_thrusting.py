@@ -558,8 +558,8 @@ def test_velocity_error_estimate_random_cases():
 def test_estimates_past_the_grid_limit():
     """Past the grid's limit (MAX_ESTIMATE_GRID points) the estimates come from Levin collocation: finite on the
     Galileo case (|phi| <= 0.02 rad), and growing. With ten times its transverse torque (|phi| to 0.2 rad) the
-    velocity's series of R does not hold: both are NaN past the limit (unknown, as before the collocation), and
-    the attitude estimate without a force (no series) is still computed."""
+    velocity's series of R does not hold: the velocity error is NaN past the limit (unknown, as before the
+    collocation); the attitude estimate (no series) is still computed, the same with and without the force."""
     from rigidspin.analytic import thrusting as th
 
     th_h = th._horizon_for_grid(th._params(GALILEO_I, GALILEO_M, GALILEO_W0), th.MAX_ESTIMATE_GRID)
@@ -577,7 +577,14 @@ def test_estimates_past_the_grid_limit():
     assert np.all(np.isfinite(att))
     assert np.isnan(vel[-1]) and np.all(np.isfinite(vel[:2])) and vel[0] == 0.0
     _a, _v = th.error_estimates(t, GALILEO_I, big_M, GALILEO_W0, (0.0, 0.0, 0.0), GALILEO_F, MASS)
-    assert np.isnan(_a[-1]) and np.isnan(_v[-1]) and np.all(np.isfinite(_a[:2]))
+    assert np.array_equal(_a, att) and np.isnan(_v[-1]) and np.all(np.isfinite(_v[:2]))
+    # within the grid's limit, outside the small-angle regime: the collocation's drift, the grid's velocity error
+    t = np.array([0.0, 0.2 * h, 0.4 * h])
+    _a, _v = th.error_estimates(t, GALILEO_I, big_M, GALILEO_W0, (0.0, 0.0, 0.0), GALILEO_F, MASS)
+    vel = velocity_error_estimate(t, GALILEO_I, big_M, GALILEO_W0, (0.0, 0.0, 0.0), GALILEO_F, MASS,
+                                  n_grid=th._grid_size_one(0.4 * h, th._params(GALILEO_I, big_M, GALILEO_W0)))
+    assert np.abs(_v - vel).max() <= 1e-12 * vel.max()
+    assert np.array_equal(_a, attitude_error_estimate(t, GALILEO_I, big_M, GALILEO_W0, (0.0, 0.0, 0.0)))
     with pytest.raises(ValueError, match="mass"):
         velocity_error_estimate(t, GALILEO_I, GALILEO_M, GALILEO_W0, (0.0, 0.0, 0.0), GALILEO_F, 0.0)
 

@@ -409,16 +409,22 @@ def _spinup_trajectory(case: Case, method: str, solution: str, omega, bound, bou
         )
     warns.append("attitude: small-angle approximation (Beck & Longuski Eq. 22); error_bound.attitude is an "
                  "estimate, not a proven bound")
-    if np.any(np.isnan(att_est)) and not getattr(_motion, "on", False):
-        # where the estimates stop: the case's own horizon of them (it said "beyond t = 0 s", the last output time
-        # that had one, when no output time had one: a single time at 1e4 s, say)
-        both = vel_est is not None
+    att_nan = bool(np.any(np.isnan(att_est)))
+    vel_nan = vel_est is not None and bool(np.any(np.isnan(vel_est)))
+    if (att_nan or vel_nan) and not getattr(_motion, "on", False):
+        # where the estimates stop: the case's own horizon of their grid (it said "beyond t = 0 s", the last output
+        # time that had one, when no output time had one: a single time at 1e4 s, say). Past it the collocation
+        # takes over (thrusting._levin_estimates), for the velocity only in the small-angle regime.
+        both = att_nan and vel_nan
         h = thrusting.estimate_horizon(case.inertia, case.torque_at_zero, case.omega0)
-        warns.append(f"attitude {'and velocity ' if both else ''}error estimate{'s' if both else ''} not computed "
-                     f"(null) beyond t = {h:.6g} s: {'their' if both else 'its'} nutation grid would pass "
-                     f"{thrusting.MAX_ESTIMATE_GRID:,} points (its cost grows with the horizon), and with "
-                     f"|phi_x| or |phi_y| above {thrusting.SMALL_ANGLE_THRESHOLD} rad the collocation that takes "
-                     "over there (R of Eq. 47 in series) does not hold")
+        what = ("attitude and velocity error estimates" if both else
+                "attitude error estimate" if att_nan else "velocity error estimate")
+        why = (f"{'their' if both else 'its'} nutation grid would pass {thrusting.MAX_ESTIMATE_GRID:,} points (its "
+               "cost grows with the horizon)")
+        if vel_nan:
+            why += (f", and with |phi_x| or |phi_y| above {thrusting.SMALL_ANGLE_THRESHOLD} rad the collocation that "
+                    "takes over there (R of Eq. 47 in series) does not hold")
+        warns.append(f"{what} not computed (null) beyond t = {h:.6g} s: {why}")
     if vel is not None:
         part = "Eq. 84 (full small-angle)" if case.axial_velocity == "full" else "Eq. 85 (approximation)"
         warns.append(f"velocity: Beck & Longuski small-angle solution, axial part by {part}, "

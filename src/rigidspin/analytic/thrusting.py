@@ -855,7 +855,9 @@ def attitude_error_estimate(
       (dropped in Eq. 3c), which integrates twice into ``phi_z``.
 
     Both are evaluated along the analytic solution and integrated
-    (cumulative Simpson on an internal grid fine enough for the nutation):
+    (cumulative Simpson on an internal grid fine enough for the nutation, up to
+    LEVIN_FROM points; past it by Levin collocation, whose cost grows like log t,
+    within 1e-6 of the grid's integral on a grid 4-16 times finer, tests):
     ``delta phi_z(t) = int [omega_z (phi_x^2 - phi_y^2)/2 - omega_x phi_y] dt
     + int int (I_x - I_y) omega_x omega_y / I_z dt dt``.
     The errors in ``phi_x, phi_y`` are of third order and not included.
@@ -871,7 +873,8 @@ def attitude_error_estimate(
         As in :func:`euler_angles`.
     n_grid : int, optional
         Points of the internal grid (default: 3 per radian of nutation phase,
-        at least 257; cumulative Simpson rule).
+        at least 257, and Levin collocation instead past LEVIN_FROM points;
+        cumulative Simpson rule). Given, the grid always.
     engine : {"auto", "numpy", "numba"}
         Where the model is evaluated on the grid: the compiled trajectory kernel
         (:mod:`._thrusting_nb`, the same values to round-off) or the numpy path;
@@ -945,8 +948,11 @@ def velocity_error_estimate(
     Returns
     -------
     ndarray, shape (N,)
-        ``|delta v(t)|``, m/s; NaN where :func:`attitude_error_estimate` is NaN (its grid
-        would pass MAX_ESTIMATE_GRID points).
+        ``|delta v(t)|``, m/s. Past LEVIN_FROM grid points by Levin collocation with R(phi)
+        in Taylor series (within 3e-4 of the grid's at ``|phi| <= 0.05`` rad, tests),
+        while ``|phi_x|, |phi_y| <= SMALL_ANGLE_THRESHOLD``; else on the grid, and NaN
+        where it would pass MAX_ESTIMATE_GRID points (or where
+        :func:`attitude_error_estimate` is NaN).
     """
     tt, scalar = as_times(t)
     if np.any(tt < 0):
@@ -980,8 +986,8 @@ def error_estimates(
     Returns
     -------
     (attitude, velocity)
-        rad and m/s, shape (N,); ``velocity`` None without a force; NaN past the grid limit
-        (``MAX_ESTIMATE_GRID``), as in the two functions.
+        rad and m/s, shape (N,); ``velocity`` None without a force; NaN where the two functions
+        give NaN.
     """
     tt, scalar = as_times(t)
     if np.any(tt < 0):
@@ -1018,14 +1024,23 @@ def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str
         # past LEVIN_FROM points the grid costs more than Levin collocation, whose cost grows like the log of the
         # horizon (but 2-3 us an output time against the grid's 0.5-5 us a point: the grid where the output times
         # are as many as a quarter of its points, up to its limit); the same choice on either engine
-        r = _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz, engine, model)
-        if r is not None:
-            return np.abs(r[0]), None if r[1] is None else row_norm(r[1])
+        drift, dv = _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz, engine, model)
+        if dv is None or not np.isnan(dv[0, 0]):
+            return np.abs(drift), None if dv is None else row_norm(dv)
+        # outside the small-angle regime: the velocity error on the grid, at the times it reaches (NaN past its
+        # limit); the drift stays the collocation's, the same as without a force
+        ok = tt <= _estimate_horizon(p) if n_rule > MAX_ESTIMATE_GRID else np.ones(tt.shape, dtype=bool)
+        vel = np.full(tt.shape, np.nan)
+        if np.any(ok):
+            sub = None if model is None else (model[0][ok], model[1][ok])
+            n_ok = _grid_size_one(float(tt[ok].max()), p)
+            vel[ok] = _estimates(tt[ok], inertia, torque, omega0, euler0, force, mass, n_ok, vz, engine, sub)[1]
+        return np.abs(drift), vel
     if n_grid is None and n_rule > MAX_ESTIMATE_GRID:
         # The grid integrates the nutation with 3 points per radian; past MAX_ESTIMATE_GRID points its cost would
-        # grow with the horizon, so where the collocation does not hold either (a force, outside the small-angle
-        # regime) the estimates are not computed there (NaN: unknown), rather than returned under-resolved; the
-        # times within the limit get them.
+        # grow with the horizon, so the estimates are not computed there (NaN: unknown), rather than returned
+        # under-resolved; the times within the limit get them (with LEVIN_FROM below the limit: only where
+        # n_grid is given, or where the output times are many, see above).
         ok = tt <= _estimate_horizon(p)
         att = np.full(tt.shape, np.nan)
         vel = None if force is None else np.full(tt.shape, np.nan)
@@ -1048,8 +1063,8 @@ def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str
     return att, row_norm(np.stack([np.interp(tt, g[0], dv[0, :, j]) for j in range(3)], axis=-1))
 
 
-#: Largest internal grid of :func:`attitude_error_estimate`; beyond, Levin collocation (with a force, in the
-#: small-angle regime only; else the estimates are NaN).
+#: Largest internal grid of :func:`attitude_error_estimate`; beyond, Levin collocation (the velocity error in the
+#: small-angle regime only; else NaN).
 MAX_ESTIMATE_GRID = 200_001
 
 
@@ -1057,7 +1072,7 @@ def estimate_horizon(inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike) -
     """The largest time, s, of the estimates' grid (3 points per radian of nutation, at most MAX_ESTIMATE_GRID
     points). Beyond it :func:`attitude_error_estimate` is computed by Levin collocation, and so is
     :func:`velocity_error_estimate` while |phi_x|, |phi_y| stay within SMALL_ANGLE_THRESHOLD (at the
-    collocation's nodes and the output times); else they are NaN there. ValueError on inputs
+    collocation's nodes and the output times); else the velocity error is NaN there. ValueError on inputs
     :func:`euler_angles` refuses."""
     return _estimate_horizon(_params(inertia, torque, omega0))
 
@@ -1375,7 +1390,7 @@ def _monomials(X, exps):
 def _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz: str, engine: str, model=None):
     """The phi_z drift (N,) and, with a force, velocity error (N, 3) at the times ``tt`` (>= 0) by Levin
     collocation (see the block comment above; the grid's definitions, :func:`_drift_arr`, :func:`_vel_drift_arr`);
-    None with a force where |phi_x| or |phi_y| passes SMALL_ANGLE_THRESHOLD at a node or an output time (R's
+    the velocity error NaN where |phi_x| or |phi_y| passes SMALL_ANGLE_THRESHOLD at a node or an output time (R's
     series would no longer be within about 1e-3 of R).
     ``model``: the compiled model's ``(omega, euler312)`` at ``tt`` where the caller has them. Below the set-up,
     numpy (``special.levin.solve``, the reference) or the compiled twin (:func:`._thrusting_nb.levin_estimates`,
@@ -1389,7 +1404,9 @@ def _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz: str, 
     sigma = p.rho / p.lam
     params = np.array([p.k1, p.k2, p.F / p.lam, np.conj(p.F / p.lam)])
     used = [pl.drift] if not has_v else [pl.drift, pl.ve, pl.vz]
-    bmax = max(float(np.max(np.abs(q.bs * sigma + q.b1))) for q in used)
+    # the same panels with and without a force (the velocity's plans' largest beta), so that the drift is too
+    pv = _levin_plans(True)
+    bmax = max(float(np.max(np.abs(q.bs * sigma + q.b1))) for q in (pv.drift, pv.ve, pv.vz))
     pn = levin.panels(float(tt.max()), p.tau0, p.lam, bmax)
     P, m = pn.s.shape
     # the drift's three integrals: of the Eq. 21 rates (q1), of the Eq. 1c rate (q2) and of s q2:
@@ -1414,8 +1431,9 @@ def _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz: str, 
     if has_v:  # R's series (see the block comment) holds in the small-angle regime only
         big = max(np.max(np.abs(Xn[..., 2].real)), np.max(np.abs(Xn[..., 2].imag)),
                   np.max(np.abs(Xt[:, 2].real)), np.max(np.abs(Xt[:, 2].imag)))
-        if not big <= SMALL_ANGLE_THRESHOLD:
-            return None
+        if not big <= SMALL_ANGLE_THRESHOLD:  # the drift alone; the velocity error is not known here (NaN)
+            nan = np.full(tt.shape + (3,), np.nan)
+            return _levin_estimates(tt, inertia, torque, omega0, euler0, None, None, vz, engine, model)[0], nan
     a_, b_ = pl.ab[:, 0], pl.ab[:, 1]
     if has_v:
         fm = np.asarray(force, dtype=float).reshape(3) / float(mass)
