@@ -20,17 +20,19 @@ gives ``int_a^b c.X dt = [p.X]_a^b``, and one ``p`` is *not* oscillatory: per mo
 first) ``p_a' + i b_a w p_a = c_a - sum_g c_ga p_g``, whose slowly varying solution is close to
 ``(c_a - ...) / (i b_a w)``. Collocated with a polynomial of degree m - 1 on each panel (Chebyshev-
 Lobatto nodes), it costs the same at any frequency. Where a monomial's phase over a panel is small
-(``|b_a| int |w| dt <= 1`` rad), its slowly varying solution is not singled out, and that component
+(``|b_a| int |w| dt <= IVP_PHASE``), its slowly varying solution is not singled out, and that component
 is solved instead as the initial-value problem ``p_a(a) = 0`` (any solution serves).
 
 Panels: the slowly varying solution has a pole where ``w = 0`` (tau = 0), so the panels grow
-geometrically in ``|tau|`` (ratio ``RATIO``: the pole then lies at least 2/(RATIO - 1) half-lengths
-from every panel, and a Chebyshev interpolant of m nodes converges like ``(5.8)^-m`` at ratio 2),
-from one panel about ``tau = 0`` where every monomial's phase is at most 1 rad. The count grows
-like ``log(tau_end / tau_start)``: some 6 panels for the Galileo spin-up to 1e3 s, 34 to 1e8 s.
+geometrically in ``|tau|`` (ratio ``RATIO``: the pole then lies at least 2/(RATIO - 1) = 4 half-lengths
+from every panel, and a Chebyshev interpolant of m nodes converges like ``9.9^-m``), from one panel
+about ``tau = 0`` where every monomial's phase is at most IVP_PHASE. The count grows like
+``log(tau_end / tau_start)``: 6 panels for the Galileo spin-up to 1e3 s, 34 to 1e8 s. Measured on
+Beck & Longuski's estimates (10 nodes against 16 and 20): 3e-9 of the drift, 2e-7 of the velocity error.
 
-The numpy path here is the reference; see ``tests/special/test_levin.py`` for its checks against
-dense quadrature.
+This numpy path is the reference of the compiled one (``analytic._thrusting_nb._levin_all``). Checks:
+``tests/special/test_levin.py`` (closed forms in mpmath, a tight integration) and
+``tests/analytic/test_thrusting_levin.py`` (Beck & Longuski's estimates against a dense grid).
 """
 
 from __future__ import annotations
@@ -45,8 +47,10 @@ from numpy.typing import NDArray
 NODES = 10
 #: Ratio of consecutive panel ends in |tau|.
 RATIO = 1.5
-#: A monomial whose phase over a panel is at most this (rad) is solved as an initial-value problem there.
-IVP_PHASE = 1.0
+#: A monomial whose phase over a panel is at most this (rad) is solved as an initial-value problem there (10
+#: nodes resolve its oscillation there to about 0.25^10/10! ~ 3e-13; at 1 rad the single chirp of
+#: tests/special/test_levin.py was 2e-7 off).
+IVP_PHASE = 0.25
 
 
 @lru_cache(maxsize=8)
