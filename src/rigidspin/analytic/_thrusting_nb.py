@@ -1639,7 +1639,7 @@ def _levin_all(fd, fe, fz, beta, ed, ee, ez, D, ends, h, s, w, phase, xr, bw, iv
     piv = np.empty((P, nb, m), dtype=np.int64)
     ivp = np.empty((P, nb), dtype=np.bool_)
     pd = np.zeros((nd, P, m, 3), dtype=np.complex128)
-    for q in _prange(P):
+    for q in range(P):
         _levin_lus(q, beta, D, h, w, phase, ivp_phase, LU, piv, ivp)
         g = np.empty((m, 3), dtype=np.complex128)
         _levin_panel(q, fd[0], fd[1], fd[2], fd[3], fd[4], cd, pd, LU, piv, ivp, g)
@@ -1671,7 +1671,7 @@ def _levin_all(fd, fe, fz, beta, ed, ee, ez, D, ends, h, s, w, phase, xr, bw, iv
                     for a in range(na):
                         if times_e[k, a] >= 0:
                             ce[times_e[k, a], q, j, 0] += 1j * Bv[a] * pik
-        for qq in _prange(2 * P):
+        for qq in _prange(2 * P):  # the velocity's two plans on numba's threads (the bulk of the work)
             q = qq % P
             g = np.empty((m, 1), dtype=np.complex128)
             if qq < P:
@@ -1680,7 +1680,8 @@ def _levin_all(fd, fe, fz, beta, ed, ee, ez, D, ends, h, s, w, phase, xr, bw, iv
                 _levin_panel(q, fz[0], fz[1], fz[2], fz[3], fz[4], cz, pz, LU, piv, ivp, g)
         _levin_ends(pe, ee, Xe, cum_e, st_e)
         _levin_ends(pz, ez, Xe, cum_z, st_z)
-    for i in _prange(t.shape[0]):
+    wq = np.empty(m)
+    for i in range(t.shape[0]):
         if not t[i] > 0.0:  # at t = 0 exactly 0, as on the grid
             drift[i] = 0.0
             for c in range(3):
@@ -1689,7 +1690,6 @@ def _levin_all(fd, fe, fz, beta, ed, ee, ez, D, ends, h, s, w, phase, xr, bw, iv
         # the time's panel (the last for t = T) and barycentric weights (special.levin.barycentric)
         q = min(max(np.searchsorted(ends, t[i], side="right") - 1, 0), P - 1)
         xq = 2.0 * (t[i] - ends[q]) / h[q] - 1.0 if h[q] > 0 else -1.0
-        wq = np.empty(m)
         hit = -1
         tot = 0.0
         for j in range(m):
