@@ -3,8 +3,8 @@ estimates' own definition integrated on the grid at 2x and 4x its points, Richar
 compiled twin against the numpy path.
 
 The drift is the same integral as the grid's; the velocity error's rate has R(phi) of Eq. 47 expanded to order
-4 in (R - A) f and 2 in the drift's R f (thrusting._R_ORDER, _RF_ORDER), so it differs from the grid's by terms
-of relative order |phi|^3 / 6 (measured 2e-6 to 4e-6 on the Galileo case)."""
+4 in (R - A) f and 2 in the drift's R f (thrusting._R_ORDER, _RF_ORDER), so it differs from the grid's by about
+0.13 |phi|^2 of itself (measured 2e-6 to 4e-6 on the Galileo case)."""
 
 from __future__ import annotations
 
@@ -143,9 +143,9 @@ def _sweep(seed, n, kinds):
             continue
         done += 1
         assert derr <= 1e-6 * RAD, (kind, I, M, w0, T, derr)
-        # R's series: terms of order |phi|^5 left out against the order-2 rates, 2e-5 of them at the cases' 0.05
-        # rad (measured up to 1.2e-4 of the largest velocity error; 2e-8 with one order more, tried)
-        assert verr <= 3e-4 * MPS, (kind, I, M, w0, T, verr)
+        # R's series: the velocity error off by about 0.13 |phi|^2 of itself, 3.3e-4 at the cases' 0.05 rad
+        # (measured up to 1.2e-4 here, 3.2e-4 by an independent fuzz; 2e-8 with one order more, tried)
+        assert verr <= 5e-4 * MPS, (kind, I, M, w0, T, verr)
         worst = [max(worst[0], derr), max(worst[1], verr)]
     return worst
 
@@ -161,6 +161,33 @@ def test_estimates_past_the_grid_random_cases():
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [21, 22, 23])
 def test_estimates_past_the_grid_sweep(seed):
-    """40 cases a seed over every kind (|phi| <= 0.05 rad): drift within 1e-6, velocity error within 3e-4 of the
+    """40 cases a seed over every kind (|phi| <= 0.05 rad): drift within 1e-6, velocity error within 5e-4 of the
     dense grid's."""
     _sweep(seed, 40, KINDS)
+
+
+def test_an_output_time_does_not_depend_on_the_others():
+    """Past LEVIN_FROM the collocation serves however many output times are asked (the grid only where they are
+    its points): the grid's linear interpolation between its points had made one case's attitude estimate 4.2 %
+    different at the same times asked among 1,017 or 255 (an independent review's case, a spin through zero)."""
+    I = (2985.0, 2729.0, 4183.0)
+    Mz = I[2] / -310.0
+    M, w0 = (-1e-4 * Mz, 1.2e-4 * Mz, Mz), (1e-4, -2e-4, 1.0)
+    tt = np.sort(np.random.default_rng(0).uniform(0.0, 1000.0, 1017))
+    a = th.attitude_error_estimate(tt, I, M, w0)
+    b = th.attitude_error_estimate(tt[::4], I, M, w0)
+    assert np.abs(a[::4] - b).max() <= 1e-12 * np.abs(a).max() * RAD
+
+
+def test_a_node_the_model_refuses_leaves_the_estimates_unknown():
+    """Past the grid's limit the collocation evaluates the model at its nodes over [0, t]; where the model refuses
+    one (its chirp quadrature's bound, k near 1 here) the solve still returns, with the estimates past the grid's
+    limit null and the warning saying why (it raised, an independent review found)."""
+    import rigidspin
+
+    c = rigidspin.example("galileo-spinup").replace(inertia=[2985.0, 2729.0, 5714.0 * (1 - 1e-7)], t=[100.0, 2.6e4])
+    tr = rigidspin.solve(c, "zero-order")
+    assert np.isfinite(tr.error_bound["attitude"][0]) and np.isnan(tr.error_bound["attitude"][1])
+    assert np.isnan(tr.error_bound["velocity"][1])
+    said = [w for w in tr.warnings if "not computed (null)" in w]
+    assert len(said) == 1 and "could not evaluate the model at its nodes" in said[0]

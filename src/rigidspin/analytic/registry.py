@@ -420,10 +420,9 @@ def _spinup_trajectory(case: Case, method: str, solution: str, omega, bound, bou
         what = ("attitude and velocity error estimates" if both else
                 "attitude error estimate" if att_nan else "velocity error estimate")
         why = (f"{'their' if both else 'its'} nutation grid would pass {thrusting.MAX_ESTIMATE_GRID:,} points (its "
-               "cost grows with the horizon)")
-        if vel_nan:
-            why += (f", and with |phi_x| or |phi_y| above {thrusting.SMALL_ANGLE_THRESHOLD} rad the collocation that "
-                    "takes over there (R of Eq. 47 in series) does not hold")
+               "cost grows with the horizon), and the collocation that takes over there ")
+        why += ("could not evaluate the model at its nodes" if att_nan else
+                f"does not hold with |phi_x| or |phi_y| above {thrusting._LEVIN_PHI:.2g} rad (R of Eq. 47 in series)")
         warns.append(f"{what} not computed (null) beyond t = {h:.6g} s: {why}")
     if vel is not None:
         part = "Eq. 84 (full small-angle)" if case.axial_velocity == "full" else "Eq. 85 (approximation)"

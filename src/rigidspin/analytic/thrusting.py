@@ -949,10 +949,10 @@ def velocity_error_estimate(
     -------
     ndarray, shape (N,)
         ``|delta v(t)|``, m/s. Past LEVIN_FROM grid points by Levin collocation with R(phi)
-        in Taylor series (within 3e-4 of the grid's at ``|phi| <= 0.05`` rad, tests),
-        while ``|phi_x|, |phi_y| <= SMALL_ANGLE_THRESHOLD``; else on the grid, and NaN
-        where it would pass MAX_ESTIMATE_GRID points (or where
-        :func:`attitude_error_estimate` is NaN).
+        in Taylor series (about 0.13 |phi|^2 of itself off the grid's: 3.2e-4 at ``|phi| =
+        0.05`` rad, tests), while ``|phi_x|, |phi_y| <= 0.8 SMALL_ANGLE_THRESHOLD`` at its
+        nodes; else on the grid, and NaN where it would pass MAX_ESTIMATE_GRID points (or
+        where :func:`attitude_error_estimate` is NaN).
     """
     tt, scalar = as_times(t)
     if np.any(tt < 0):
@@ -1020,33 +1020,39 @@ def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str
     p = _params(inertia, torque, omega0)  # raises ValueError on bad input; the grid's size from its floats
     hi = np.array([float(tt.max()) if tt.size else 0.0])
     n_rule = _grid_size_one(float(hi[0]), p)
-    if n_grid is None and n_rule > LEVIN_FROM and (n_rule > MAX_ESTIMATE_GRID or tt.size <= n_rule // 4):
+    if n_grid is None and n_rule > LEVIN_FROM and (n_rule > MAX_ESTIMATE_GRID or _output_grid(tt, n_rule) is None):
         # past LEVIN_FROM points the grid costs more than Levin collocation, whose cost grows like the log of the
-        # horizon (but 2-3 us an output time against the grid's 0.5-5 us a point: the grid where the output times
-        # are as many as a quarter of its points, up to its limit); the same choice on either engine
-        drift, dv = _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz, engine, model)
-        if dv is None or not np.isnan(dv[0, 0]):
+        # horizon; the grid still where the output times are its points (nothing interpolated: linearly between
+        # its points the grid's values are off by up to 1e-2 of their oscillating part). The same choice on
+        # either engine.
+        try:
+            drift, dv = _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz, engine, model)
+        except ValueError:  # the model itself refused a node (its quadratures' bounds): as without the collocation
+            drift = dv = None
+        if drift is not None and (dv is None or not np.isnan(dv[0, 0])):
             return np.abs(drift), None if dv is None else row_norm(dv)
-        # outside the small-angle regime: the velocity error on the grid, at the times it reaches (NaN past its
-        # limit); the drift stays the collocation's, the same as without a force
-        ok = tt <= _estimate_horizon(p) if n_rule > MAX_ESTIMATE_GRID else np.ones(tt.shape, dtype=bool)
-        vel = np.full(tt.shape, np.nan)
-        if np.any(ok):
-            sub = None if model is None else (model[0][ok], model[1][ok])
-            n_ok = _grid_size_one(float(tt[ok].max()), p)
-            vel[ok] = _estimates(tt[ok], inertia, torque, omega0, euler0, force, mass, n_ok, vz, engine, sub)[1]
-        return np.abs(drift), vel
+        if drift is not None:
+            # outside the small-angle regime: the velocity error on the grid, at the times it reaches (NaN past its
+            # limit); the drift stays the collocation's, the same as without a force
+            ok = tt <= _estimate_horizon(p) if n_rule > MAX_ESTIMATE_GRID else np.ones(tt.shape, dtype=bool)
+            vel = np.full(tt.shape, np.nan)
+            if np.any(ok):
+                sub = None if model is None else (model[0][ok], model[1][ok])
+                n_ok = _grid_size_one(float(tt[ok].max()), p)
+                vel[ok] = _estimates(tt[ok], inertia, torque, omega0, euler0, force, mass, n_ok, vz, engine, sub)[1]
+            return np.abs(drift), vel
     if n_grid is None and n_rule > MAX_ESTIMATE_GRID:
         # The grid integrates the nutation with 3 points per radian; past MAX_ESTIMATE_GRID points its cost would
-        # grow with the horizon, so the estimates are not computed there (NaN: unknown), rather than returned
-        # under-resolved; the times within the limit get them (with LEVIN_FROM below the limit: only where
-        # n_grid is given, or where the output times are many, see above).
+        # grow with the horizon, so where the collocation did not serve either (the model refused one of its
+        # nodes) the estimates are not computed there (NaN: unknown), rather than returned under-resolved; the
+        # times within the limit get the grid's.
         ok = tt <= _estimate_horizon(p)
         att = np.full(tt.shape, np.nan)
         vel = None if force is None else np.full(tt.shape, np.nan)
         if np.any(ok):
             sub = None if model is None else (model[0][ok], model[1][ok])
-            a, v = _estimates(tt[ok], inertia, torque, omega0, euler0, force, mass, None, vz, engine, sub)
+            n_ok = _grid_size_one(float(tt[ok].max()), p)
+            a, v = _estimates(tt[ok], inertia, torque, omega0, euler0, force, mass, n_ok, vz, engine, sub)
             att[ok] = a
             if vel is not None:
                 vel[ok] = v
@@ -1071,9 +1077,9 @@ MAX_ESTIMATE_GRID = 200_001
 def estimate_horizon(inertia: ArrayLike, torque: ArrayLike, omega0: ArrayLike) -> float:
     """The largest time, s, of the estimates' grid (3 points per radian of nutation, at most MAX_ESTIMATE_GRID
     points). Beyond it :func:`attitude_error_estimate` is computed by Levin collocation, and so is
-    :func:`velocity_error_estimate` while |phi_x|, |phi_y| stay within SMALL_ANGLE_THRESHOLD (at the
-    collocation's nodes and the output times); else the velocity error is NaN there. ValueError on inputs
-    :func:`euler_angles` refuses."""
+    :func:`velocity_error_estimate` while |phi_x|, |phi_y| stay within 0.8 SMALL_ANGLE_THRESHOLD at the
+    collocation's nodes; else the velocity error is NaN there (and both where the model refuses one of the
+    nodes). ValueError on inputs :func:`euler_angles` refuses."""
     return _estimate_horizon(_params(inertia, torque, omega0))
 
 
@@ -1223,13 +1229,18 @@ def _cumsimpson(fun, y, h):
 # * The attitude drift's rates are quadratic in them, so its integral is the same definition as the grid's.
 # * The velocity error's rate holds the exact R(phi) of Eq. 47 (cosines and sines of phi_x, phi_y). Here R is
 #   expanded in Taylor series, to order _R_ORDER in (R - A) f (its first terms are of order 2) and to order
-#   _RF_ORDER in the drift's R f (order 0): the terms left out are of relative order |phi|^3 / 6 against those
-#   kept (5.7e-5 at |phi| = 0.07, 1.7e-4 at the small-angle threshold 0.1, 1.3e-6 on the Galileo case; measured
-#   against the grid at 4x its points: 2e-6 to 4e-6 on the Galileo case from 222 to 3,000 s).
+#   _RF_ORDER in the drift's R f (order 0). Measured against a dense grid, the velocity error is then off by
+#   about 0.13 |phi|^2 of itself (3.2e-4 at |phi| = 0.05, 1.2e-3 at 0.095; 2e-6 to 4e-6 on the Galileo case from
+#   222 to 3,000 s; with orders 6 and 4, 4.5e-8, at three times the cost), so it is collocated only while |phi|
+#   at the nodes stays within _LEVIN_PHI.
 #: Grid points (the grid rule's, :func:`_grid_size_one`) above which the estimates are integrated by Levin
 #: collocation instead of on the grid; both engines take the same path, so they agree as before.
 LEVIN_FROM = 2_049
 _R_ORDER, _RF_ORDER = 4, 2
+#: Largest |phi_x|, |phi_y| at the collocation's nodes for which the velocity error is collocated (R's series):
+#: the small-angle threshold with a margin for the nutation between the nodes (a case whose nodes missed a
+#: peak of 0.118 rad by 15 % was found).
+_LEVIN_PHI = 0.8 * SMALL_ANGLE_THRESHOLD
 # variables (Omega, Omega*, phi, phi*, E): rates i (ds sigma + d1) omega_z with sigma = rho/lambda; levels
 # (Omega 1, phi 2, E 0); params (k_1, k_2, F/lambda, F*/lambda)
 _LV_DS, _LV_D1, _LV_LEVEL = (1.0, -1.0, 0.0, 0.0, 0.0), (0.0, 0.0, -1.0, 1.0, 1.0), (1, 1, 2, 2, 0)
@@ -1390,8 +1401,8 @@ def _monomials(X, exps):
 def _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz: str, engine: str, model=None):
     """The phi_z drift (N,) and, with a force, velocity error (N, 3) at the times ``tt`` (>= 0) by Levin
     collocation (see the block comment above; the grid's definitions, :func:`_drift_arr`, :func:`_vel_drift_arr`);
-    the velocity error NaN where |phi_x| or |phi_y| passes SMALL_ANGLE_THRESHOLD at a node or an output time (R's
-    series would no longer be within about 1e-3 of R).
+    the velocity error NaN where |phi_x| or |phi_y| passes _LEVIN_PHI at a node (R's series would no longer be
+    within about 1e-3 of R). ValueError where the model refuses a node (its quadratures' bounds).
     ``model``: the compiled model's ``(omega, euler312)`` at ``tt`` where the caller has them. Below the set-up,
     numpy (``special.levin.solve``, the reference) or the compiled twin (:func:`._thrusting_nb.levin_estimates`,
     the same to round-off, tested) as ``engine`` resolves."""
@@ -1429,9 +1440,9 @@ def _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz: str, 
     Xt = X[nodes.size:] if model is None else _levin_x(model[0], model[1][:, 0] + 1j * model[1][:, 1],
                                                         model[1][:, 2], p)
     if has_v:  # R's series (see the block comment) holds in the small-angle regime only
-        big = max(np.max(np.abs(Xn[..., 2].real)), np.max(np.abs(Xn[..., 2].imag)),
-                  np.max(np.abs(Xt[:, 2].real)), np.max(np.abs(Xt[:, 2].imag)))
-        if not big <= SMALL_ANGLE_THRESHOLD:  # the drift alone; the velocity error is not known here (NaN)
+        # sampled at the nodes (10 a panel, against up to ~1e3 rad of nutation in one), hence the margin
+        big = max(np.max(np.abs(Xn[..., 2].real)), np.max(np.abs(Xn[..., 2].imag)))
+        if not big <= _LEVIN_PHI:  # the drift alone; the velocity error is not known here (NaN)
             nan = np.full(tt.shape + (3,), np.nan)
             return _levin_estimates(tt, inertia, torque, omega0, euler0, None, None, vz, engine, model)[0], nan
     a_, b_ = pl.ab[:, 0], pl.ab[:, 1]
