@@ -41,8 +41,9 @@ def _grid_at(t, I, M, w0, e0, f, m, vz, mult):
 
 def _grid_ref(t, I, M, w0, e0, f, m, vz, mult=4):
     """:func:`_grid_at` at ``mult``/2 and ``mult`` x the grid rule's points, Richardson-extrapolated (cumulative
-    Simpson: error ~h^4): the reference. A spin through zero converges more slowly (16x: the grid rule's own
-    is 3e-5 of the drift off there, 4x and Richardson 1e-5, 16x 4e-7)."""
+    Simpson: error ~h^4): the reference. A spin through zero converges more slowly (the grid rule spaces its
+    points by the average phase rate; on this generator's cases its own values are 3e-5 of the drift off, on
+    another up to 1.35e-2; 4x and Richardson 1e-5, 16x 4e-7)."""
     d2, v2 = _grid_at(t, I, M, w0, e0, f, m, vz, mult // 2)
     d4, v4 = _grid_at(t, I, M, w0, e0, f, m, vz, mult)
     return d4 + (d4 - d2) / 15.0, None if f is None else v4 + (v4 - v2) / 15.0
@@ -191,3 +192,11 @@ def test_a_node_the_model_refuses_leaves_the_estimates_unknown():
     assert np.isnan(tr.error_bound["velocity"][1])
     said = [w for w in tr.warnings if "not computed (null)" in w]
     assert len(said) == 1 and "could not evaluate the model at its nodes" in said[0]
+    # a time within the grid's limit among them: the collocation to it (its nodes are fine; the grid would
+    # refuse), as when asked without the far one (a second review found the solve raising)
+    three = rigidspin.solve(c.replace(t=[100.0, 3000.0, 2.6e4]), "zero-order").error_bound["attitude"]
+    two = rigidspin.solve(c.replace(t=[100.0, 3000.0]), "zero-order").error_bound["attitude"]
+    assert np.array_equal(three[:2], two) and np.isnan(three[2])
+    # bad input is an error, not a refusal taken for unknown estimates
+    with pytest.raises(ValueError, match="reshape"):
+        th.attitude_error_estimate([1.05e4], c.inertia, c.torque_at_zero, c.omega0, [0.0, 0.0])

@@ -55,7 +55,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..rotations import dcm_from_euler312, rotation_angle_between, row_norm
-from ..special.chirp import _Fn, chirp_int_j0_array, j0_array, n_integral_array
+from ..special.chirp import QuadratureRefusedError, _Fn, chirp_int_j0_array, j0_array, n_integral_array
 from ..special.fresnel import fresnel_e, fresnel_e_boersma
 from ._common import as_times, numpy_work, resolve_engine
 from .spinup import zero_order, zero_order_batch
@@ -1027,7 +1027,7 @@ def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str
         # either engine.
         try:
             drift, dv = _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz, engine, model)
-        except ValueError:  # the model itself refused a node (its quadratures' bounds): as without the collocation
+        except QuadratureRefusedError:  # the model refused a node (its quadrature's bound): as without the collocation
             drift = dv = None
         if drift is not None and (dv is None or not np.isnan(dv[0, 0])):
             return np.abs(drift), None if dv is None else row_norm(dv)
@@ -1049,10 +1049,9 @@ def _estimates(tt, inertia, torque, omega0, euler0, force, mass, n_grid, vz: str
         ok = tt <= _estimate_horizon(p)
         att = np.full(tt.shape, np.nan)
         vel = None if force is None else np.full(tt.shape, np.nan)
-        if np.any(ok):
+        if np.any(ok):  # the collocation again to the last of them (its nodes there may be fine), else the grid
             sub = None if model is None else (model[0][ok], model[1][ok])
-            n_ok = _grid_size_one(float(tt[ok].max()), p)
-            a, v = _estimates(tt[ok], inertia, torque, omega0, euler0, force, mass, n_ok, vz, engine, sub)
+            a, v = _estimates(tt[ok], inertia, torque, omega0, euler0, force, mass, None, vz, engine, sub)
             att[ok] = a
             if vel is not None:
                 vel[ok] = v

@@ -78,6 +78,11 @@ from scipy.special import wofz as _sp_wofz
 from .fresnel import fresnel_e, fresnel_e_boersma
 from .gauss import gauss_legendre
 
+
+class QuadratureRefusedError(ValueError):
+    """A chirp integral whose composite quadrature would pass MAX_QUADRATURE_NODES: refused (a ValueError, as the
+    case's other refusals), and told apart where a caller has another way (the estimates' grid)."""
+
 __all__ = [
     "i_0",
     "i_n",
@@ -330,7 +335,7 @@ def _s_quadrature(x: NDArray, rate: float, integrand) -> NDArray[np.complex128]:
     # the work grows like |rate| x^2: bounded before anything is allocated (memory is bounded by the blocks)
     nodes_total = float(np.sum(need_f)) * _PANEL_NODES
     if not nodes_total <= MAX_QUADRATURE_NODES:
-        raise ValueError(
+        raise QuadratureRefusedError(
             f"the composite quadrature of a chirp integral (Beck & Longuski Eqs. 40, 80-84 near the pole of "
             f"1/(mu - rho s^2)) would need {nodes_total:.3g} nodes here (its cost grows like |rho| x^2, about "
             f"0.3 us a node: ~{nodes_total * 3.3e-7:.3g} s), more than the bound of {MAX_QUADRATURE_NODES:.3g}; "
