@@ -1738,7 +1738,7 @@ def levin_estimates(plans, pn, sigma, params, cd, Xe, rates, t, Xt):
     dv = np.empty((t.shape[0], 3))
     with _LOCK:
         _levin_all(fd, fe, fz, beta, k.exps[0], k.exps[1] if has_v else k.exps[0],
-                   k.exps[2] if has_v else k.exps[0], k.D, pn.t, pn.h, pn.s, pn.w, pn.phase, pn.x, pn.bw,
+                   k.exps[2] if has_v else k.exps[0], pn.D, pn.t, pn.h, pn.s, pn.w, pn.phase, pn.x, pn.bw,
                    float(IVP_PHASE), kernel_array(cd, np.complex128), kernel_array(Xe, np.complex128), has_v, q_rows,
                    kernel_array(Q, np.complex128), kernel_array(B, np.complex128), times_e, z_rows,
                    kernel_array(Z, np.complex128), t, kernel_array(Xt, np.complex128), drift, dv)

@@ -331,8 +331,8 @@ def motion_only():
     """Within the block (per thread), Beck & Longuski's attitude and velocity error estimates are not computed (NaN):
     for a caller that takes the motion alone. An :class:`~rigidspin.ephemeris.Ephemeris` evaluates a case one date
     at a time and reports its whole solve's error figures; each date's estimates integrate the nutation over
-    [0, t] (3 points per radian: 670 on Galileo's 222 s, 184,228 at 5,000 s), a cost that grows with the date
-    and is thrown away."""
+    [0, t] (on a grid of 3 points per radian, 670 on Galileo's 222 s, and past 2,049 by collocation: 0.8 ms at
+    1e3 s), a cost that grows with the date and is thrown away."""
     return thread_setting(_motion, True)
 
 

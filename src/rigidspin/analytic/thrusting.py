@@ -55,8 +55,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ..rotations import dcm_from_euler312, rotation_angle_between, row_norm
+from ..special import levin
 from ..special.chirp import QuadratureRefusedError, _Fn, chirp_int_j0_array, j0_array, n_integral_array
 from ..special.fresnel import fresnel_e, fresnel_e_boersma
+from ..special.levin import int_abs_tau as _int_abs_tau  # int |tau| dtau between two taus
 from ._common import as_times, numpy_work, resolve_engine
 from .spinup import zero_order, zero_order_batch
 
@@ -1110,12 +1112,6 @@ def _grid_size_one(hi: float, p: _Params) -> int:
     return _grid_points(max(abs(p.mu), abs(p.kappa)) * int_abs_tau)
 
 
-def _int_abs_tau(tau0, tau_hi):
-    """``int |tau| dtau`` between tau0 and tau_hi (floats or arrays)."""
-    a, b = np.minimum(tau0, tau_hi), np.maximum(tau0, tau_hi)
-    return np.where(a * b >= 0, 0.5 * np.abs(b * b - a * a), 0.5 * (a * a + b * b))
-
-
 def _grid_points(phase: float) -> int:
     """3 points per radian of nutation phase, at least 257."""
     return int(max(257, 3 * np.ceil(phase) + 1))
@@ -1271,21 +1267,16 @@ class _LevinFlat(NamedTuple):
     flat: tuple  # special.levin.flatten of drift, ve, vz (None without a force)
     keys: NDArray  # their distinct betas (special.levin.beta_keys)
     exps: tuple  # their exponents, (n, 5) int arrays
-    D: NDArray  # the differentiation matrix on [-1, 1] (special.levin.NODES nodes)
 
 
 def _levin_flat(plans) -> _LevinFlat:
-    from ..special import levin
-
     keys = levin.beta_keys(*plans)
     return _LevinFlat(tuple(levin.flatten(q, keys) for q in plans) + (None,) * (3 - len(plans)), keys,
-                      tuple(np.array(q.exps, dtype=np.int64) for q in plans), levin.cheb_lobatto(levin.NODES)[1])
+                      tuple(np.array(q.exps, dtype=np.int64) for q in plans))
 
 
 @lru_cache(maxsize=2)
 def _levin_plans(has_v: bool) -> _LevinPlans:
-    from ..special import levin
-
     targets = list(_LV_W) + [e for e, _c in _LV_C] + [e for e, _c in _LV_Q2]
     pd = levin.plan(_LV_DS, _LV_D1, _LV_LEVEL, _LV_COUPLINGS, _LV_FORCING, targets)
     dmax = max(_R_ORDER, _RF_ORDER + 2)
@@ -1405,8 +1396,6 @@ def _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz: str, 
     ``model``: the compiled model's ``(omega, euler312)`` at ``tt`` where the caller has them. Below the set-up,
     numpy (``special.levin.solve``, the reference) or the compiled twin (:func:`._thrusting_nb.levin_estimates`,
     the same to round-off, tested) as ``engine`` resolves."""
-    from ..special import levin
-
     p = _params(inertia, torque, omega0)
     Ix, Iy, Iz = (float(v) for v in np.asarray(inertia, dtype=float).reshape(3))
     has_v = force is not None
@@ -1414,6 +1403,7 @@ def _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz: str, 
     sigma = p.rho / p.lam
     params = np.array([p.k1, p.k2, p.F / p.lam, np.conj(p.F / p.lam)])
     used = [pl.drift] if not has_v else [pl.drift, pl.ve, pl.vz]
+    unknown_v = None  # the velocity error where R's series does not hold (below)
     # the same panels with and without a force (the velocity's plans' largest beta), so that the drift is too
     pv = _levin_plans(True)
     bmax = max(float(np.max(np.abs(q.bs * sigma + q.b1))) for q in (pv.drift, pv.ve, pv.vz))
@@ -1441,9 +1431,10 @@ def _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz: str, 
     if has_v:  # R's series (see the block comment) holds in the small-angle regime only
         # sampled at the nodes (10 a panel, against up to ~1e3 rad of nutation in one), hence the margin
         big = max(np.max(np.abs(Xn[..., 2].real)), np.max(np.abs(Xn[..., 2].imag)))
-        if not big <= _LEVIN_PHI:  # the drift alone; the velocity error is not known here (NaN)
-            nan = np.full(tt.shape + (3,), np.nan)
-            return _levin_estimates(tt, inertia, torque, omega0, euler0, None, None, vz, engine, model)[0], nan
+        if not big <= _LEVIN_PHI:  # the drift alone (the same panels, targets and model); the velocity error NaN
+            has_v, pl = False, _levin_plans(False)
+            used = [pl.drift]
+            unknown_v = np.full(tt.shape + (3,), np.nan)
     a_, b_ = pl.ab[:, 0], pl.ab[:, 1]
     if has_v:
         fm = np.asarray(force, dtype=float).reshape(3) / float(mass)
@@ -1453,7 +1444,8 @@ def _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz: str, 
 
         if nb.available():
             rates = (Q[a_, b_], Z[a_, b_], B[a_, b_]) if has_v else None
-            return nb.levin_estimates(pl, pn, sigma, params, c, Xe, rates, tt, Xt)
+            drift, dv = nb.levin_estimates(pl, pn, sigma, params, c, Xe, rates, tt, Xt)
+            return drift, dv if unknown_v is None else unknown_v
     ps = [levin.solve(pl.drift, pn, c, sigma, params)]
     Ye = [_monomials(Xe, q.exps) for q in used]  # (n, P + 1) at the panel ends
     ends = []  # per plan: (the integrals from 0 to each panel's start, p.Y at each panel's start), (P, R) each
@@ -1493,7 +1485,7 @@ def _levin_estimates(tt, inertia, torque, omega0, euler0, force, mass, vz: str, 
         if has_v:
             dvs = np.stack([ints[1][:, 0].real, ints[1][:, 0].imag, ints[2][:, 0].real], axis=-1)
             dv[lo:lo + chunk] = np.where(on[:, None], dvs, 0.0)
-    return drift, dv
+    return drift, dv if unknown_v is None else unknown_v
 
 
 def _batch_inputs(t_final, inertia, torque, omega0, force, mass, euler0, v0):

@@ -156,15 +156,14 @@ def flatten(pl: Plan, keys: NDArray) -> tuple:
     return (order, np.cumsum(ptr), src[by].astype(np.int64), mult[by], par[by].astype(np.int64), bkey)
 
 
-def tau_edges(tau0: float, tau1: float, tc: float, ratio: float | None = None) -> NDArray:
+def tau_edges(tau0: float, tau1: float, tc: float) -> NDArray:
     """Panel ends in tau from tau0 to tau1 (either order, either sign): one panel within ``|tau| <= tc``, then
-    ends in geometric progression of ``|tau|``."""
-    ratio = RATIO if ratio is None else float(ratio)
+    ends in geometric progression of ``|tau|`` (ratio RATIO)."""
 
     def up(a, b):  # 0 <= a < b, increasing |tau|
         e = [a]
         while e[-1] < b:
-            nxt = tc if e[-1] < tc else e[-1] * ratio
+            nxt = tc if e[-1] < tc else e[-1] * RATIO
             e.append(min(nxt, b))
         return np.array(e)
 
@@ -197,15 +196,14 @@ class Panels(NamedTuple):
     D: NDArray  # (m, m) d/dx on [-1, 1] (on a panel: times 2/h)
 
 
-def panels(T: float, w0: float, lam: float, beta_max: float, m: int | None = None) -> Panels:
-    """Panels of [0, T] for ``w(t) = w0 + t/lam``: ends from :func:`tau_edges` (``tc`` so that every monomial's
-    phase on ``|tau| <= tc`` is at most IVP_PHASE), mapped to t."""
-    m = NODES if m is None else int(m)
+def panels(T: float, w0: float, lam: float, beta_max: float) -> Panels:
+    """Panels of [0, T] for ``w(t) = w0 + t/lam``, NODES nodes each: ends from :func:`tau_edges` (``tc`` so that
+    every monomial's phase on ``|tau| <= tc`` is at most IVP_PHASE), mapped to t."""
     tc = (2.0 * IVP_PHASE / max(beta_max * abs(lam), 1e-300)) ** 0.5
     te = tau_edges(w0, w0 + T / lam, tc)
     t = np.maximum.accumulate(np.concatenate([[0.0], np.clip((te[1:-1] - w0) * lam, 0.0, T), [T]]))
     t = t[np.concatenate([[True], t[1:] > t[:-1]])] if T > 0 else np.array([0.0, 0.0])
-    x, D, bw = cheb_lobatto(m)
+    x, D, bw = cheb_lobatto(NODES)
     h = t[1:] - t[:-1]
     s = t[:-1, None] + (0.5 * h)[:, None] * (x + 1.0)
     s[:, -1] = t[1:]
